@@ -14,10 +14,14 @@ namespace {
 namespace fs = std::filesystem;
 
 constexpr int kMaxIncludeDepth = 16;
+// Files read for one config, counting each time a file is included: without a bound, a few
+// files that each include the next many times (a diamond, no cycle) are read exponentially often.
+constexpr int kMaxIncludedFiles = 64;
 
 std::string display(const fs::path& p) { return p.lexically_normal().string(); }
 
-nlohmann::json load_with_includes(const fs::path& path, std::vector<fs::path>& chain) {
+nlohmann::json load_with_includes(const fs::path& path, std::vector<fs::path>& chain,
+                                  int& loaded) {
   nlohmann::json document = ConfigReader::load_file(path.string());
   if (!document.is_object()) {
     throw ConfigError("", "the top level of '" + display(path) + "' must be a JSON object");
@@ -56,13 +60,18 @@ nlohmann::json load_with_includes(const fs::path& path, std::vector<fs::path>& c
       throw ConfigError(where, "in '" + display(path) + "': includes nested deeper than " +
                                    std::to_string(kMaxIncludeDepth));
     }
+    if (++loaded > kMaxIncludedFiles) {
+      throw ConfigError(where, "in '" + display(path) + "': more than " +
+                                   std::to_string(kMaxIncludedFiles) +
+                                   " files included in all (is a file included many times?)");
+    }
     if (!fs::exists(target, ec)) {
       throw ConfigError(where, "in '" + display(path) + "': included file '" + display(target) +
                                    "' does not exist (include paths are relative to the file "
                                    "that includes them)");
     }
     chain.push_back(canonical);
-    merge_into(merged, load_with_includes(target, chain));
+    merge_into(merged, load_with_includes(target, chain, loaded));
     chain.pop_back();
   }
   merge_into(merged, document);
@@ -96,7 +105,8 @@ nlohmann::json load_config_document(const std::string& path) {
   std::error_code ec;
   const fs::path p(path);
   std::vector<fs::path> chain{fs::weakly_canonical(p, ec)};
-  return load_with_includes(p, chain);
+  int loaded = 0;
+  return load_with_includes(p, chain, loaded);
 }
 
 DaemonConfig parse_daemon_config(const nlohmann::json& document) {

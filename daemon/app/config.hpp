@@ -57,7 +57,8 @@ struct DaemonConfig {
 };
 
 // Reads `path` and everything it includes, merged. Throws ConfigError (syntax errors name the
-// file, line and column; include errors name the including file and /include/<i>).
+// file, line and column; include errors name the including file and /include/<i>: a missing
+// file, a cycle, nesting deeper than 16, more than 64 inclusions in all).
 [[nodiscard]] nlohmann::json load_config_document(const std::string& path);
 
 // Deep merge: objects key by key, anything else replaced by `overlay`'s value.

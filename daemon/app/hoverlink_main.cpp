@@ -34,12 +34,9 @@ std::string socket_from_config(const std::string& path) {
 }
 
 int print_reply(const std::string& command, const nlohmann::json& reply) {
-  if (reply.value("ok", false)) {
-    std::cout << command << ": " << reply.value("message", "ok") << "\n";
-    return 0;
-  }
-  std::cerr << command << " refused: " << reply.value("error", "no reason given") << "\n";
-  return 1;
+  const ReplySummary summary = summarize_reply(command, reply);
+  (summary.accepted ? std::cout : std::cerr) << summary.text << "\n";
+  return summary.accepted ? 0 : 1;
 }
 
 }  // namespace
@@ -90,7 +87,7 @@ int main(int argc, char** argv) {
       const bool tty = ::isatty(STDOUT_FILENO) == 1;
       for (;;) {
         const auto reply = operator_request(socket_path, {{"cmd", "status"}});
-        if (!reply.value("ok", false)) {
+        if (!summarize_reply(command, reply).accepted) {
           return print_reply(command, reply);
         }
         if (watch && tty && !json) {

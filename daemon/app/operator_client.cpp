@@ -1,7 +1,9 @@
 #include "app/operator_client.hpp"
 
+#include <cstdint>
 #include <cstdlib>
 #include <filesystem>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -22,12 +24,29 @@ bool bool_at(const nlohmann::json& j, const nlohmann::json::json_pointer& p) {
   return j.contains(p) && j.at(p).is_boolean() && j.at(p).get<bool>();
 }
 
+// A count or bit field for display: the number rounded toward zero and clamped into the type's
+// range (a float-to-integer conversion out of range is undefined behaviour).
+template <typename T>
+T integer_at(const nlohmann::json& j, const nlohmann::json::json_pointer& p) {
+  const double v = number_at(j, p);
+  if (!(v > static_cast<double>(std::numeric_limits<T>::min()))) {  // also NaN
+    return std::numeric_limits<T>::min();
+  }
+  if (!(v < static_cast<double>(std::numeric_limits<T>::max()))) {
+    return std::numeric_limits<T>::max();
+  }
+  return static_cast<T>(v);
+}
+
 std::string vec(const nlohmann::json& j, const nlohmann::json::json_pointer& p, double scale = 1.0,
                 int precision = 3) {
   if (!j.contains(p) || !j.at(p).is_array() || j.at(p).size() != 3) {
     return "?";
   }
   const auto& v = j.at(p);
+  if (!v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+    return "?";
+  }
   return fmt::format("({:.{}f}, {:.{}f}, {:.{}f})", v[0].get<double>() * scale, precision,
                      v[1].get<double>() * scale, precision, v[2].get<double>() * scale, precision);
 }
@@ -61,12 +80,12 @@ std::string format_status(const nlohmann::json& s) {
   out += fmt::format("command     thrust {:.2f} N, tau ({:.2f}, {:.2f}) rad/s^2, flags 0x{:02x}\n",
                      number_at(s, P("/command/thrust_n")), number_at(s, P("/command/tau_phi_rps2")),
                      number_at(s, P("/command/tau_theta_rps2")),
-                     static_cast<unsigned>(number_at(s, P("/command/flags"))));
+                     integer_at<std::uint8_t>(s, P("/command/flags")));
   out += fmt::format(
       "mocap       {} ({}), {:.0f} Hz, sample age {:.1f} ms, rejected {}\n",
       bool_at(s, P("/mocap/valid")) ? "valid" : "NOT VALID", string_at(s, P("/mocap/client/state")),
       number_at(s, P("/mocap/rate_hz")), number_at(s, P("/mocap/sample_age_s"), -1) * 1e3,
-      static_cast<long long>(number_at(s, P("/mocap/rejected"))));
+      integer_at<long long>(s, P("/mocap/rejected")));
   const bool alive = bool_at(s, P("/link/alive"));
   out += fmt::format(
       "link        {}, auth {}, rtt {:.1f} ms (mean {:.1f}), loss up {:.1f}% down {:.1f}%, use up "
@@ -93,8 +112,18 @@ std::string format_status(const nlohmann::json& s) {
                      number_at(s, P("/daemon/state_age_ms/p50_ms")),
                      number_at(s, P("/daemon/state_age_ms/p95_ms")),
                      string_at(s, P("/daemon/log"), "-"),
-                     static_cast<long long>(number_at(s, P("/daemon/log_rows"))));
+                     integer_at<long long>(s, P("/daemon/log_rows")));
   return out;
+}
+
+ReplySummary summarize_reply(const std::string& command, const nlohmann::json& reply) {
+  using P = nlohmann::json::json_pointer;
+  ReplySummary summary;
+  summary.accepted = bool_at(reply, P("/ok"));
+  summary.text = summary.accepted
+                     ? command + ": " + string_at(reply, P("/message"), "ok")
+                     : command + " refused: " + string_at(reply, P("/error"), "no reason given");
+  return summary;
 }
 
 }  // namespace hoverlink::app

@@ -15,7 +15,17 @@ inline constexpr const char* kLoopbackSocketPath = "/tmp/hoverlink-loopback/hove
 // (config/loopback.json) if it exists; else the system path (the error then names it).
 [[nodiscard]] std::string default_socket_path();
 
-// A few lines for people: mode and phase, position and reference, mocap, link, vehicle.
+// A few lines for people: mode and phase, position and reference, mocap, link, vehicle. Reads
+// whatever it is given without throwing: a missing or mistyped field shows as "?" (or 0).
 [[nodiscard]] std::string format_status(const nlohmann::json& status);
+
+// A reply other than status, for people: "<command>: <message>" when "ok" is true, else
+// "<command> refused: <error>". Reads any JSON value without throwing (not an object, or "ok",
+// "message" or "error" of another type: refused, with "no reason given").
+struct ReplySummary {
+  bool accepted = false;
+  std::string text;
+};
+[[nodiscard]] ReplySummary summarize_reply(const std::string& command, const nlohmann::json& reply);
 
 }  // namespace hoverlink::app

@@ -3,6 +3,7 @@
 #include <sys/stat.h>
 
 #include <filesystem>
+#include <stdexcept>
 
 #include <boost/asio/connect.hpp>
 #include <boost/asio/read_until.hpp>
@@ -19,6 +20,12 @@ namespace {
 constexpr mode_t kSocketMode = 0660;
 
 nlohmann::json refusal(const std::string& why) { return {{"ok", false}, {"error", why}}; }
+
+// One JSON line. An error message may quote bytes of the request that are not UTF-8 (nlohmann's
+// parse errors do): replaced, as dump() would otherwise throw.
+std::string reply_line(const nlohmann::json& reply) {
+  return reply.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
 }  // namespace
 
 class OperatorServer::Session : public std::enable_shared_from_this<Session> {
@@ -43,24 +50,24 @@ class OperatorServer::Session : public std::enable_shared_from_this<Session> {
 
   void on_line(const boost::system::error_code& ec, std::size_t n) {
     if (ec == boost::asio::error::not_found) {  // the streambuf's bound: a line too long
-      ++server_.stats_.oversize_lines;
       spdlog::warn("operator socket: a request longer than {} bytes; client dropped",
                    kMaxLineBytes);
-      write_and_close(refusal("request longer than " + std::to_string(kMaxLineBytes) +
-                              " bytes"));
+      const std::string held(boost::asio::buffers_begin(input_.data()),
+                             boost::asio::buffers_end(input_.data()));
+      write_and_close(answer_request_line(held, server_.handler_, server_.stats_));
       return;
     }
     if (ec) {
       finish();
       return;
     }
-    std::string line(boost::asio::buffers_begin(input_.data()),
-                     boost::asio::buffers_begin(input_.data()) + static_cast<std::ptrdiff_t>(n));
+    // n includes the '\n'.
+    const std::string line(boost::asio::buffers_begin(input_.data()),
+                           boost::asio::buffers_begin(input_.data()) +
+                               static_cast<std::ptrdiff_t>(n - 1));
     input_.consume(n);
-    while (!line.empty() && (line.back() == '\n' || line.back() == '\r')) {
-      line.pop_back();
-    }
-    auto reply = std::make_shared<std::string>(server_.answer(line).dump() + "\n");
+    auto reply =
+        std::make_shared<std::string>(answer_request_line(line, server_.handler_, server_.stats_));
     boost::asio::async_write(socket_, boost::asio::buffer(*reply),
                              [self = shared_from_this(), reply](const boost::system::error_code& e,
                                                                 std::size_t) {
@@ -72,8 +79,8 @@ class OperatorServer::Session : public std::enable_shared_from_this<Session> {
                              });
   }
 
-  void write_and_close(const nlohmann::json& message) {
-    auto reply = std::make_shared<std::string>(message.dump() + "\n");
+  void write_and_close(std::string line) {
+    auto reply = std::make_shared<std::string>(std::move(line));
     boost::asio::async_write(
         socket_, boost::asio::buffer(*reply),
         [self = shared_from_this(), reply](const boost::system::error_code&, std::size_t) {
@@ -157,7 +164,7 @@ void OperatorServer::accept() {
     if (sessions_.size() >= kMaxClients) {
       ++stats_.refused_clients;
       boost::system::error_code ignored;
-      const std::string busy = refusal("too many operator clients").dump() + "\n";
+      const std::string busy = reply_line(refusal("too many operator clients"));
       boost::asio::write(socket, boost::asio::buffer(busy), ignored);
     } else {
       ++stats_.connections;
@@ -169,22 +176,37 @@ void OperatorServer::accept() {
   });
 }
 
-nlohmann::json OperatorServer::answer(const std::string& line) {
-  ++stats_.requests;
+std::string answer_request_line(std::string_view line, const OperatorHandler& handler,
+                                OperatorServerStats& stats) {
+  if (line.size() > kOperatorMaxLineBytes) {
+    ++stats.oversize_lines;
+    return reply_line(
+        refusal("request longer than " + std::to_string(kOperatorMaxLineBytes) + " bytes"));
+  }
+  while (!line.empty() && (line.back() == '\r' || line.back() == '\n')) {
+    line.remove_suffix(1);
+  }
+  ++stats.requests;
   nlohmann::json request;
   try {
     request = nlohmann::json::parse(line);
-  } catch (const nlohmann::json::parse_error& e) {
-    ++stats_.bad_requests;
-    return refusal(std::string("not JSON: ") + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    // parse_error, and also out_of_range for a number too large for a double (1e400).
+    ++stats.bad_requests;
+    return reply_line(refusal(std::string("not JSON: ") + e.what()));
   }
   if (!request.is_object() || !request.contains("cmd") || !request["cmd"].is_string()) {
-    ++stats_.bad_requests;
-    return refusal("a request is a JSON object with a string \"cmd\", e.g. {\"cmd\":\"status\"}");
+    ++stats.bad_requests;
+    return reply_line(
+        refusal("a request is a JSON object with a string \"cmd\", e.g. {\"cmd\":\"status\"}"));
   }
   nlohmann::json reply;
   try {
-    reply = handler_(request);
+    reply = handler(request);
+    if (!reply.is_object()) {
+      throw std::logic_error(std::string("the handler answered with a JSON ") + reply.type_name() +
+                             ", not an object");
+    }
   } catch (const std::exception& e) {
     // The handler must not throw; if it does, the operator hears of it and the daemon lives.
     spdlog::error("operator command {} failed: {}", request["cmd"].get<std::string>(), e.what());
@@ -193,7 +215,7 @@ nlohmann::json OperatorServer::answer(const std::string& line) {
   if (request.contains("id")) {
     reply["id"] = request["id"];
   }
-  return reply;
+  return reply_line(reply);
 }
 
 nlohmann::json operator_request(const std::string& socket_path, const nlohmann::json& request) {
@@ -218,7 +240,18 @@ nlohmann::json operator_request(const std::string& socket_path, const nlohmann::
   std::istream stream(&input);
   std::string reply;
   std::getline(stream, reply);
-  return nlohmann::json::parse(reply);
+  nlohmann::json answer;
+  try {
+    answer = nlohmann::json::parse(reply);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error("the daemon at " + socket_path +
+                             " answered with a line that is not JSON (" + e.what() + ")");
+  }
+  if (!answer.is_object()) {
+    throw std::runtime_error("the daemon at " + socket_path + " answered with a JSON " +
+                             answer.type_name() + ", not an object");
+  }
+  return answer;
 }
 
 }  // namespace hoverlink::app

@@ -14,6 +14,7 @@
 #include <list>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/local/stream_protocol.hpp>
@@ -29,14 +30,33 @@ struct OperatorServerStats {
   std::uint64_t refused_clients = 0;
 };
 
+// Longest request line accepted (without its '\n'); operator requests are a few dozen bytes.
+inline constexpr std::size_t kOperatorMaxLineBytes = 4096;
+
+// Answers one request (a JSON object with a string "cmd") with a JSON object; must not throw.
+using OperatorHandler = std::function<nlohmann::json(const nlohmann::json& request)>;
+
+// The socket-free core of the server: one request line to the reply line written back.
+// `line` is the request without its '\n' (trailing '\r's are ignored). The reply is one JSON
+// object and a '\n':
+//  - longer than kOperatorMaxLineBytes: {"ok": false, "error": ...}, counted in
+//    stats.oversize_lines (the server then drops the client);
+//  - else counted in stats.requests; not a JSON object with a string "cmd": a refusal saying
+//    why, counted in stats.bad_requests;
+//  - else the handler's answer with the request's "id" echoed (an exception from the handler,
+//    or an answer that is not an object, becomes an "internal error" refusal).
+// Never throws. Bytes that are not UTF-8 and that an error message quotes from the request are
+// replaced (U+FFFD), so that the reply is always valid JSON.
+[[nodiscard]] std::string answer_request_line(std::string_view line,
+                                              const OperatorHandler& handler,
+                                              OperatorServerStats& stats);
+
 class OperatorServer {
  public:
-  // Longest request line accepted; operator requests are a few dozen bytes.
-  static constexpr std::size_t kMaxLineBytes = 4096;
+  static constexpr std::size_t kMaxLineBytes = kOperatorMaxLineBytes;
   static constexpr std::size_t kMaxClients = 16;
 
-  // Answers one request (a JSON object with a string "cmd"); must not throw.
-  using Handler = std::function<nlohmann::json(const nlohmann::json& request)>;
+  using Handler = OperatorHandler;
 
   OperatorServer(boost::asio::io_context& io, std::string socket_path, Handler handler);
   OperatorServer(const OperatorServer&) = delete;
@@ -54,7 +74,6 @@ class OperatorServer {
  private:
   class Session;
   void accept();
-  nlohmann::json answer(const std::string& line);
 
   boost::asio::io_context& io_;
   std::string path_;
@@ -65,8 +84,9 @@ class OperatorServer {
   bool bound_ = false;
 };
 
-// Client side (the `hoverlink` tool and tests): sends one request, returns the answer.
-// Throws std::runtime_error with a sentence when the daemon cannot be reached.
+// Client side (the `hoverlink` tool and tests): sends one request, returns the answer (a JSON
+// object). Throws std::runtime_error with a sentence when the daemon cannot be reached or its
+// answer is not a JSON object.
 nlohmann::json operator_request(const std::string& socket_path, const nlohmann::json& request);
 
 }  // namespace hoverlink::app

@@ -8,11 +8,13 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
 #include <thread>
 
 #include <boost/asio/read_until.hpp>
@@ -58,15 +60,16 @@ std::optional<SimReady> parse_ready_line(const std::string& line) {
         return std::nullopt;
       }
       ready.natnet_host = value.substr(0, colon);
-      try {
-        const int port = std::stoi(value.substr(colon + 1));
-        if (port <= 0 || port > 65535) {
-          return std::nullopt;
-        }
-        ready.natnet_port = static_cast<std::uint16_t>(port);
-      } catch (const std::exception&) {
+      // The whole rest is the port: "1510x", "+1510" or " 1510" are not what the simulator
+      // prints.
+      const char* first = value.data() + colon + 1;
+      const char* last = value.data() + value.size();
+      unsigned port = 0;
+      const auto [end, ec] = std::from_chars(first, last, port);
+      if (ec != std::errc{} || end != last || port == 0 || port > 65535) {
         return std::nullopt;
       }
+      ready.natnet_port = static_cast<std::uint16_t>(port);
     }
   }
   if (ready.pty.empty() || ready.natnet_host.empty() || ready.natnet_port == 0) {

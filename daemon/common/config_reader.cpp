@@ -1,7 +1,9 @@
 #include "common/config_reader.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <ios>
 #include <sstream>
 
 namespace hoverlink {
@@ -40,12 +42,19 @@ ConfigReader::ConfigReader(const nlohmann::json& object, std::string path)
 }
 
 nlohmann::json ConfigReader::load_file(const std::string& file_path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file_path, ec)) {
+    throw ConfigError("", "'" + file_path + "' is a directory, not a config file");
+  }
   std::ifstream in(file_path);
   if (!in) {
     throw ConfigError("", "cannot open config file '" + file_path + "'");
   }
   try {
     return nlohmann::json::parse(in, nullptr, true, /*ignore_comments=*/false);
+  } catch (const std::ios_base::failure& e) {
+    // libstdc++'s filebuf throws on a read error (EISDIR, EIO) instead of reporting EOF.
+    throw ConfigError("", "cannot read config file '" + file_path + "': " + e.what());
   } catch (const nlohmann::json::parse_error& e) {
     // nlohmann reports the byte offset; turn it into a line and column for people.
     std::ifstream again(file_path);
@@ -62,6 +71,10 @@ nlohmann::json ConfigReader::load_file(const std::string& file_path) {
     }
     throw ConfigError("", "'" + file_path + "' line " + std::to_string(line) + " column " +
                               std::to_string(column) + ": JSON syntax error: " + e.what());
+  } catch (const nlohmann::json::exception& e) {
+    // Valid syntax the parser still refuses: a number too large for a double (1e400) is an
+    // out_of_range error, which names the number but not where it is.
+    throw ConfigError("", "'" + file_path + "': " + e.what());
   }
 }
 

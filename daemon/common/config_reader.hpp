@@ -42,7 +42,8 @@ class ConfigReader {
  public:
   ConfigReader(const nlohmann::json& object, std::string path);
 
-  // Parses a whole file; a JSON syntax error names the file, line and column.
+  // Parses a whole file; a JSON syntax error names the file, line and column. Every error (the
+  // file cannot be opened, bad syntax, a number out of range) is a ConfigError.
   static nlohmann::json load_file(const std::string& file_path);
 
   [[nodiscard]] const std::string& path() const { return path_; }

@@ -97,6 +97,49 @@ TEST(DaemonConfig, IncludeErrorsNameTheFileAndIndex) {
   EXPECT_THROW((void)load_config_document(dir.file("bad.json")), ConfigError);
 }
 
+// Found by fuzz_daemon_config: every way a file can fail to be JSON is a ConfigError naming it.
+TEST(DaemonConfig, UnreadableAndOutOfRangeFilesAreConfigErrors) {
+  TempDir dir("hoverlink-config");
+  std::filesystem::create_directory(dir.file("sub"));
+  write_json(dir.file("dir.json"), {{"include", {"sub"}}});
+  try {  // libstdc++'s filebuf threw std::ios_base::failure (EISDIR) out of the parser
+    (void)load_config_document(dir.file("dir.json"));
+    FAIL() << "a directory was included";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW((void)load_config_document(dir.file("sub")), ConfigError);
+  {
+    std::ofstream out(dir.file("huge.json"));
+    out << R"({"safety": {"mocap_timeout_s": 1e400}})";
+  }
+  try {  // nlohmann's out_of_range (not a parse_error) escaped as itself
+    (void)load_config_document(dir.file("huge.json"));
+    FAIL() << "1e400 was read";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("huge.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1e400"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DaemonConfig, ManyInclusionsWithoutACycleAreBounded) {
+  // Each file includes the next ten times: 10^4 reads without the bound on inclusions in all.
+  TempDir dir("hoverlink-config");
+  write_json(dir.file("d.json"), {{"logging", {{"level", "warn"}}}});
+  for (const char* pair : {"cd", "bc", "ab"}) {
+    write_json(dir.file(std::string(1, pair[0]) + ".json"),
+               {{"include", std::vector<std::string>(10, std::string(1, pair[1]) + ".json")}});
+  }
+  write_json(dir.file("few.json"), {{"include", {"c.json", "d.json"}}});
+  EXPECT_EQ(load_config_document(dir.file("few.json"))["logging"]["level"], "warn");  // 12 reads
+  try {
+    (void)load_config_document(dir.file("a.json"));
+    FAIL() << "10^4 inclusions were read";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("64 files included"), std::string::npos) << e.what();
+  }
+}
+
 TEST(DaemonConfig, ErrorsNameTheKeyPath) {
   TempDir dir("hoverlink-config");
   const auto base = load_config_document(with_key(dir, "loopback.json"));
@@ -190,12 +233,45 @@ TEST(SimReadyLine, ParsesWhatTheSimulatorPrints) {
   EXPECT_FALSE(parse_ready_line("ready pty=/x"));
   EXPECT_FALSE(parse_ready_line("ready pty=/x natnet=127.0.0.1"));
   EXPECT_FALSE(parse_ready_line("ready pty=/x natnet=127.0.0.1:99999"));
+  // The port is the whole rest of the word (std::stoi took "1510x" as 1510).
+  EXPECT_FALSE(parse_ready_line("ready pty=/x natnet=127.0.0.1:1510x"));
+  EXPECT_FALSE(parse_ready_line("ready pty=/x natnet=127.0.0.1:+1510"));
+  EXPECT_FALSE(parse_ready_line("ready pty=/x natnet=127.0.0.1:0"));
+  EXPECT_TRUE(parse_ready_line("ready natnet=[::1]:65535 pty=/x"));
 }
 
 TEST(StatusSummary, ReadsAPartialStatusWithoutThrowing) {
   const auto text = format_status({{"mode", "flying"}, {"link", {{"alive", true}}}});
   EXPECT_NE(text.find("flying"), std::string::npos);
   EXPECT_NE(text.find("not heard from"), std::string::npos);
+}
+
+// Found by fuzz_operator_request: a vector of strings threw type_error, and a count out of the
+// integer's range was a float-to-integer conversion out of range (UB).
+TEST(StatusSummary, ReadsMistypedFieldsWithoutThrowingOrUB) {
+  const auto status = nlohmann::json::parse(R"({
+    "state": {"position_m": ["a", 1, 2], "angles_rad": [1, 2]},
+    "command": {"flags": -1},
+    "mocap": {"rejected": 1e300},
+    "daemon": {"log_rows": -1e30, "state_age_ms": [1]},
+    "vehicle": {"state": 1}})");
+  std::string text;
+  ASSERT_NO_THROW(text = format_status(status));
+  EXPECT_NE(text.find("position    ? m"), std::string::npos) << text;
+  EXPECT_NE(text.find("flags 0x00"), std::string::npos) << text;
+  EXPECT_NO_THROW((void)format_status(nlohmann::json::array({1, 2})));
+}
+
+TEST(ReplySummary, ReadsAnyReply) {
+  EXPECT_EQ(summarize_reply("arm", {{"ok", true}, {"message", "arming"}}).text, "arm: arming");
+  const auto refused = summarize_reply("arm", {{"ok", false}, {"error", "no fresh mocap"}});
+  EXPECT_FALSE(refused.accepted);
+  EXPECT_EQ(refused.text, "arm refused: no fresh mocap");
+  // reply.value("message", "ok") threw type_error for a message that is not a string.
+  EXPECT_EQ(summarize_reply("arm", {{"ok", true}, {"message", 5}}).text, "arm: ok");
+  EXPECT_FALSE(summarize_reply("arm", {{"ok", "yes"}}).accepted);
+  EXPECT_EQ(summarize_reply("arm", nlohmann::json::array()).text,
+            "arm refused: no reason given");
 }
 
 }  // namespace

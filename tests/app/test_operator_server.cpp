@@ -99,11 +99,54 @@ TEST_F(ServerFixture, MalformedRequestsAreRefusedWithAReasonAndCounted) {
   auto thrown = ask(R"({"cmd":"boom"})");
   EXPECT_EQ(thrown["ok"], false);
   EXPECT_NE(thrown["error"].get<std::string>().find("handler exploded"), std::string::npos);
+  // Both threw out of the io_context's thread before (fuzz_operator_request): the parse error
+  // quotes the byte 0xFF, which the reply's dump() refused; 1e400 is nlohmann's out_of_range,
+  // not a parse_error.
+  auto not_utf8 = ask("{\"cmd\":\"\xff\"}");
+  EXPECT_EQ(not_utf8["ok"], false);
+  EXPECT_NE(not_utf8["error"].get<std::string>().find("not JSON"), std::string::npos);
+  auto huge = ask(R"({"cmd":"goto","x":1e400,"y":0,"z":0})");
+  EXPECT_EQ(huge["ok"], false);
+  EXPECT_NE(huge["error"].get<std::string>().find("1e400"), std::string::npos);
   auto fine = ask(R"({"cmd":"status"})");  // the session survived all of the above
   EXPECT_EQ(fine["ok"], true);
   stop();
-  EXPECT_EQ(server_->stats().bad_requests, 2U);
-  EXPECT_EQ(server_->stats().requests, 4U);
+  EXPECT_EQ(server_->stats().bad_requests, 4U);
+  EXPECT_EQ(server_->stats().requests, 6U);
+}
+
+// The socket-free core, as the session and fuzz_operator_request use it.
+TEST(OperatorRequestLine, EveryLineGetsOneJsonLineAndIsCounted) {
+  OperatorServerStats stats;
+  const OperatorHandler handler = [](const nlohmann::json& request) -> nlohmann::json {
+    if (request["cmd"] == "array") {
+      return nlohmann::json::array();  // breaks the handler's contract
+    }
+    return {{"ok", true}, {"message", request["cmd"]}};
+  };
+  auto reply = [&](std::string_view line) {
+    const std::string text = answer_request_line(line, handler, stats);
+    EXPECT_EQ(text.find('\n'), text.size() - 1) << text;
+    return nlohmann::json::parse(text);
+  };
+  EXPECT_EQ(reply(R"({"cmd":"arm","id":"a"})"), (nlohmann::json{{"ok", true}, {"message", "arm"},
+                                                                  {"id", "a"}}));
+  EXPECT_EQ(reply("{\"cmd\":\"status\"}\r")["ok"], true);
+  EXPECT_EQ(stats.requests, 2U);
+  EXPECT_EQ(stats.bad_requests, 0U);
+  const auto invalid = reply("{\"cmd\":\"\xc3\"}");  // a truncated UTF-8 sequence
+  EXPECT_EQ(invalid["ok"], false);
+  EXPECT_EQ(reply(R"({"cmd":"x","n":-1e999})")["ok"], false);
+  EXPECT_EQ(stats.bad_requests, 2U);
+  const auto broken = reply(R"({"cmd":"array"})");
+  EXPECT_EQ(broken["ok"], false);
+  EXPECT_NE(broken["error"].get<std::string>().find("internal error"), std::string::npos);
+  EXPECT_EQ(stats.requests, 5U);
+  EXPECT_EQ(stats.bad_requests, 2U);  // a well-formed request the handler got wrong
+  const std::string oversize(kOperatorMaxLineBytes + 1, '{');
+  EXPECT_EQ(reply(oversize)["ok"], false);
+  EXPECT_EQ(stats.oversize_lines, 1U);
+  EXPECT_EQ(stats.requests, 5U);
 }
 
 TEST_F(ServerFixture, OversizeLineDropsTheClientButNotTheServer) {
