@@ -2,7 +2,7 @@
 set(HOVERLINK_FIXTURES_DIR "${CMAKE_CURRENT_SOURCE_DIR}/fixtures")
 set(HOVERLINK_VECTORS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/vectors")
 
-foreach(dir IN ITEMS common protocol firmware_shim natnet estimation control link ground sim app paper)
+foreach(dir IN ITEMS common protocol firmware_shim natnet estimation control link ground sim app paper bench)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt")
     add_subdirectory(${dir})
   endif()

@@ -102,6 +102,13 @@ Daemon::~Daemon() {
 
 bool Daemon::write_frame(std::span<const std::uint8_t> frame) {
   const auto result = serial_.write_frame(frame);
+  if (on_command_written && step_sample_ != nullptr) {
+    if (result == link::WriteResult::written) {
+      on_command_written(
+          {step_sample_->frame_number, step_sample_->received, Clock::now(), frame});
+    }
+    step_sample_ = nullptr;  // only the step's first frame, its COMMAND
+  }
   if (result == link::WriteResult::written || result == link::WriteResult::queued) {
     return true;
   }
@@ -229,7 +236,9 @@ void Daemon::on_sample(const natnet::RigidBodySample& s) {
       Eigen::Quaterniond(s.orientation.qw, s.orientation.qx, s.orientation.qy, s.orientation.qz),
       s.tracking_valid);
   if (core_.on_pose(pose, now)) {
+    step_sample_ = &s;
     run_step(now);
+    step_sample_ = nullptr;
   }
 }
 

@@ -20,6 +20,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 
 #include <boost/asio/io_context.hpp>
@@ -89,6 +90,21 @@ class Daemon {
   // Called once when the daemon has finished (everything closed, the log complete).
   std::function<void()> on_finished;
 
+  // Instrumentation for the end-to-end latency benchmark (tests/bench, docs/BENCHMARKS.md):
+  // when set, called on the daemon's thread for each control step that a mocap sample started
+  // and that wrote a COMMAND, right after that write(2) returned whole. The COMMAND is the
+  // step's first frame (GroundLink::send_command writes it before any PARAMS page). Unset (the
+  // default) it costs one test of an empty std::function per frame written. Must not block.
+  struct CommandTrace {
+    std::int32_t mocap_frame = 0;         // NatNet frame number of the sample behind the step
+    Clock::time_point sample_received;    // the NatNet client's read of its datagram completed
+    Clock::time_point written;            // write(2) of the COMMAND returned
+    std::span<const std::uint8_t> frame;  // the bytes written (valid during the call)
+  };
+  std::function<void(const CommandTrace&)> on_command_written;
+
+  // The origin of the daemon's time base (its seconds are seconds since this).
+  [[nodiscard]] Clock::time_point start_time() const { return start_; }
   [[nodiscard]] double now_s() const { return to_seconds(Clock::now()); }
   [[nodiscard]] double to_seconds(Clock::time_point t) const {
     return std::chrono::duration<double>(t - start_).count();
@@ -138,6 +154,9 @@ class Daemon {
   DurationStats state_age_{1e-4, 0.5};
   std::uint64_t steps_ = 0;
   std::uint64_t mocap_samples_ = 0;
+  // The sample whose on_pose started the step in progress, until that step's first frame is
+  // written (for on_command_written); null otherwise.
+  const natnet::RigidBodySample* step_sample_ = nullptr;
   double last_status_s_ = -1e300;
   double last_flush_s_ = 0.0;
 

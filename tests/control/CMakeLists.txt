@@ -9,3 +9,8 @@ hoverlink_add_test(test_estimator_in_loop SOURCES test_estimator_in_loop.cpp LIB
 if(TARGET test_gains_report)
   add_dependencies(test_gains_report hoverlink-gains)  # the test runs the program too
 endif()
+# DARE per subsystem, the whole design, the controller's step (scripts/bench).
+hoverlink_add_benchmark(control SOURCES bench_control.cpp LIBS hoverlink_control)
+if(TARGET bench_control)
+  target_compile_definitions(bench_control PRIVATE HOVERLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
