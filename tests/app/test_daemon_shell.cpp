@@ -238,5 +238,34 @@ TEST_F(DaemonShell, StatusCarriesLinkSerialMocapAndStateAge) {
   EXPECT_GT(s["daemon"]["log_rows"].get<std::size_t>(), 0U);
 }
 
+TEST_F(DaemonShell, CommandTraceNamesTheSampleBehindEachStepAndItsCommand) {
+  start();
+  ASSERT_TRUE(run_until([&] { return ready(); })) << daemon_->status().dump(2);
+  struct Seen {
+    std::int32_t mocap_frame;
+    Daemon::Clock::time_point received, written;
+    std::vector<std::uint8_t> frame;
+  };
+  std::vector<Seen> seen;
+  const auto commands_before = daemon_->ground_link().health().commands_sent;
+  daemon_->on_command_written = [&](const Daemon::CommandTrace& t) {
+    seen.push_back({t.mocap_frame, t.sample_received, t.written, {t.frame.begin(), t.frame.end()}});
+  };
+  ASSERT_TRUE(run_until([&] { return seen.size() >= 10; }));
+  daemon_->on_command_written = nullptr;
+  const auto commands = daemon_->ground_link().health().commands_sent - commands_before;
+  // Only COMMANDs, one per step a sample started (a step the overdue timer starts has none).
+  EXPECT_LE(seen.size(), commands);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    // A whole COMMAND (not a HEARTBEAT or a PARAMS page), delimiter included.
+    EXPECT_EQ(seen[i].frame.size(), protocol::wire_size(protocol::MessageType::command));
+    EXPECT_EQ(seen[i].frame.back(), 0);
+    EXPECT_LE(seen[i].received, seen[i].written);
+    if (i > 0) {
+      EXPECT_GT(seen[i].mocap_frame, seen[i - 1].mocap_frame);  // each step its own sample
+    }
+  }
+}
+
 }  // namespace
 }  // namespace hoverlink::app
