@@ -100,7 +100,7 @@ class OperatorServer::Session : public std::enable_shared_from_this<Session> {
 
 OperatorServer::OperatorServer(boost::asio::io_context& io, std::string socket_path,
                                Handler handler)
-    : io_(io), path_(std::move(socket_path)), handler_(std::move(handler)), acceptor_(io) {}
+    : path_(std::move(socket_path)), handler_(std::move(handler)), acceptor_(io) {}
 
 OperatorServer::~OperatorServer() { stop(); }
 

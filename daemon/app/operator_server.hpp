@@ -75,7 +75,6 @@ class OperatorServer {
   class Session;
   void accept();
 
-  boost::asio::io_context& io_;
   std::string path_;
   Handler handler_;
   boost::asio::local::stream_protocol::acceptor acceptor_;

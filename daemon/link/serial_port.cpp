@@ -79,8 +79,7 @@ SerialPortConfig parse_serial_config(ConfigReader& reader) {
 }
 
 SerialPort::SerialPort(boost::asio::io_context& io, SerialPortConfig config, Handlers handlers)
-    : io_(io),
-      config_(std::move(config)),
+    : config_(std::move(config)),
       handlers_(std::move(handlers)),
       port_(io),
       reopen_timer_(io),

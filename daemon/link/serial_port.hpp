@@ -87,7 +87,6 @@ class SerialPort {
   void lose(const std::string& why);
   void write_pending();
 
-  boost::asio::io_context& io_;
   SerialPortConfig config_;
   Handlers handlers_;
   boost::asio::serial_port port_;

@@ -29,3 +29,13 @@ if(TARGET hoverlink-sim AND NOT HOVERLINK_FUZZ)
     DISCOVERY_TIMEOUT 60
     PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
 endif()
+
+# Fuzz targets of the daemon's text inputs. fuzz_daemon_config: the whole configuration, files
+# and includes in a private temporary directory beside the shipped vehicle.json and control.json.
+hoverlink_add_fuzzer(fuzz_daemon_config SOURCES fuzz_daemon_config.cpp LIBS hoverlink_app
+  CORPUS "${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_daemon_config")
+target_compile_definitions(fuzz_daemon_config PRIVATE HOVERLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# fuzz_operator_request: the operator socket's request line -> reply line, the simulator's ready
+# line, and the client's reading of replies and status (a selector byte picks one).
+hoverlink_add_fuzzer(fuzz_operator_request SOURCES fuzz_operator_request.cpp LIBS hoverlink_app
+  CORPUS "${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_operator_request")
