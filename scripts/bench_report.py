@@ -120,7 +120,25 @@ def google_table(results):
     return lines
 
 
-def latency_table(lat):
+def goal_verdict(run, key):
+    """The issue's goal in its two parts, so that a reader sees which one a run misses."""
+    goal = run["goal"]
+    ratio_limit = goal.get("max_ratio_to_floor", 2.0)
+    p99_limit = goal.get("max_p99_us", 200.0)
+    p99 = run["daemon"]["sent_to_" + key + "_us"]["p99"]
+    parts = [("≤ 2× floor" if ratio_limit == 2.0 else f"≤ {ratio_limit}× floor",
+              run["p99_ratio_to_floor"][key] <= ratio_limit),
+             (f"< {p99_limit:.0f} µs", p99 < p99_limit)]
+    if all(ok for _, ok in parts):
+        return "met"
+    return "; ".join(f"{name}: {'yes' if ok else '**no**'}" for name, ok in parts)
+
+
+def latency_table(lat, cores):
+    load = max(lat["load_average_before"][0], lat["load_average_after"][0])
+    busy = (f" **The machine was busy** (load {fmt(load)} on {cores} cores): the p99 and beyond "
+            "are mostly the wait for a core, the floor's too; p50 and the ratio to the floor are the "
+            "figures to read." if cores and load >= 0.5 * cores else "")
     lines = ["### End-to-end latency",
              "",
              f"`scripts/bench-latency`: {lat['steps_per_rate']:,} control steps per mocap rate in "
@@ -131,7 +149,7 @@ def latency_table(lat):
              "COMMAND's write(2) returning, and to its first byte read on the far end of a raw, "
              "unpaced pty. Nearest-rank percentiles over all steps, µs; the p99 of each round "
              f"beside. Load average {fmt(lat['load_average_before'][0])} before, "
-             f"{fmt(lat['load_average_after'][0])} after.",
+             f"{fmt(lat['load_average_after'][0])} after." + busy,
              "",
              "| mocap | control period | path | to | p50 | p99 | p99.9 | max | p99 of the rounds [min, max] | p99 / floor | goal: p99 ≤ 2× floor and < 200 µs |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -144,7 +162,7 @@ def latency_table(lat):
                 s = run[side][key]
                 r = run["rounds"][side][key]["p99"]
                 ratio = f"{run['p99_ratio_to_floor'][goal_key]:.2f}" if side == "daemon" else ""
-                goal = ("met" if run["goal"][goal_key] else "**not met**") if side == "daemon" else ""
+                goal = goal_verdict(run, goal_key) if side == "daemon" else ""
                 lines.append(f"| {rate} | {period} | {label} | {to} | {fmt(s['p50'])} | "
                              f"{fmt(s['p99'])} | {fmt(s['p99.9'])} | {fmt(s['max'])} | "
                              f"{fmt(r['median'])} [{fmt(r['min'])}, {fmt(r['max'])}] | {ratio} | {goal} |")
@@ -245,7 +263,7 @@ def table(results):
     lines += google_table(results)
     other = results["other"]
     if "latency" in other:
-        lines += [""] + latency_table(other["latency"])
+        lines += [""] + latency_table(other["latency"], m["cores"])
     if "link_budget" in other:
         lines += [""] + link_budget_tables(other["link_budget"])
     return "\n".join(lines)

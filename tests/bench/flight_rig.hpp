@@ -65,7 +65,8 @@ class FlightRig {
   // std::runtime_error with the daemon's status when a stage does not complete in time.
   void take_off();
 
-  // Runs `f(daemon)` on the daemon's thread and returns its result.
+  // Runs `f(daemon)` on the daemon's thread and returns its result (before stop() only: after
+  // it nothing runs the daemon's io_context).
   template <class F>
   auto on_daemon(F f) -> decltype(f(std::declval<app::Daemon&>())) {
     using R = decltype(f(std::declval<app::Daemon&>()));

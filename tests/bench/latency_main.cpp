@@ -16,14 +16,10 @@
 // carries, and the daemon then (rightly) never finds room for the PARAMS upload. The pty is raw
 // and not paced. Percentiles are nearest-rank over every step of every round (each round a
 // fresh daemon and vehicle), with the spread of the rounds beside them.
-#include <sys/sysinfo.h>
-
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <map>
-#include <sstream>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -307,6 +303,8 @@ int main(int argc, char** argv) {
         {"goal",
          {{"rule", fmt::format("p99 within {}x of the floor and under {} us", kGoalRatioToFloor,
                                kGoalP99Us)},
+          {"max_ratio_to_floor", kGoalRatioToFloor},
+          {"max_p99_us", kGoalP99Us},
           {"written", d.p99 <= kGoalRatioToFloor * f.p99 && d.p99 < kGoalP99Us},
           {"first_byte", db.p99 <= kGoalRatioToFloor * fb.p99 && db.p99 < kGoalP99Us}}},
         {"line",

@@ -73,11 +73,11 @@ std::optional<Clock::time_point> MocapSender::floor_sent(std::int32_t frame) con
   return floor_sent_[i];
 }
 
-bool MocapSender::send(int fd, std::uint16_t port, const std::vector<std::uint8_t>& datagram,
+bool MocapSender::send(std::uint16_t port, const std::vector<std::uint8_t>& datagram,
                        std::vector<Clock::time_point>& sent) {
   const sockaddr_in to = loopback(port);
   const auto at = Clock::now();  // the last thing before the datagram leaves
-  const ssize_t n = ::sendto(fd, datagram.data(), datagram.size(), 0,
+  const ssize_t n = ::sendto(socket_, datagram.data(), datagram.size(), 0,
                              reinterpret_cast<const sockaddr*>(&to), sizeof to);
   sent.push_back(at);  // one entry per frame number, sent or not
   if (n != static_cast<ssize_t>(datagram.size())) {
@@ -103,12 +103,12 @@ void MocapSender::run() {
     const auto daemon_at = boundary + period / 2;
     daemon_frames_.encode_next_frame(server_time(daemon_at), datagram);
     sleep_until(daemon_at);
-    send(socket_, streams_.daemon_port, datagram, daemon_sent_);
+    send(streams_.daemon_port, datagram, daemon_sent_);
     if (streams_.floor_port) {
       const auto floor_at = boundary + period;
       floor_frames_.encode_next_frame(server_time(floor_at), datagram);
       sleep_until(floor_at);
-      send(socket_, *streams_.floor_port, datagram, floor_sent_);
+      send(*streams_.floor_port, datagram, floor_sent_);
     }
     ++k;
     // Late by more than a period (a stalled machine): skip ahead rather than burst.

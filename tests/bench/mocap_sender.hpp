@@ -51,7 +51,7 @@ class MocapSender {
 
  private:
   void run();
-  bool send(int fd, std::uint16_t port, const std::vector<std::uint8_t>& datagram,
+  bool send(std::uint16_t port, const std::vector<std::uint8_t>& datagram,
             std::vector<Clock::time_point>& sent);
 
   MocapStreams streams_;

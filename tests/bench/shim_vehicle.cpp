@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "monotonic.hpp"
+
 namespace hoverlink::bench {
 namespace {
 
@@ -40,7 +42,7 @@ void ShimVehicle::tick_loop() {
   std::uint8_t out[HL_HOST_TX_CAPACITY];
   while (running_) {
     next += kTick;
-    std::this_thread::sleep_until(next);
+    sleep_until(next);
     const auto elapsed_ms = static_cast<std::uint32_t>(
         std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() -
                                                               start)
