@@ -27,16 +27,6 @@ constexpr natnet::Vec3f kRestingPoseMotive{0.0F, 0.05F, 0.0F};
 constexpr auto kStageTimeout = std::chrono::seconds(15);
 constexpr auto kPollInterval = std::chrono::milliseconds(20);
 
-std::filesystem::path make_temp_dir() {
-  std::string pattern =
-      (std::filesystem::temp_directory_path() / "hoverlink-bench-XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr) {
-    throw std::runtime_error("cannot make a temporary directory under " +
-                             std::filesystem::temp_directory_path().string());
-  }
-  return pattern;
-}
-
 void write_key_file(const std::filesystem::path& path, const protocol::Key& key) {
   static constexpr char kHex[] = "0123456789abcdef";
   std::string text;
@@ -53,7 +43,22 @@ void write_key_file(const std::filesystem::path& path, const protocol::Key& key)
 
 }  // namespace
 
-FlightRig::FlightRig(RigOptions options) : options_(options), dir_(make_temp_dir()) {
+FlightRig::TempDir::TempDir() {
+  std::string pattern =
+      (std::filesystem::temp_directory_path() / "hoverlink-bench-XXXXXX").string();
+  if (::mkdtemp(pattern.data()) == nullptr) {
+    throw std::runtime_error("cannot make a temporary directory under " +
+                             std::filesystem::temp_directory_path().string());
+  }
+  path = pattern;
+}
+
+FlightRig::TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(path, ec);
+}
+
+FlightRig::FlightRig(RigOptions options) : options_(std::move(options)) {
   write_key_file(dir_ / "link.key", kBenchKey);
 
   natnet::EmulatorConfig motive;
@@ -132,8 +137,6 @@ FlightRig::~FlightRig() {
   vehicle_.reset();
   vehicle_end_.reset();
   motive_.reset();
-  std::error_code ec;
-  std::filesystem::remove_all(dir_, ec);
 }
 
 nlohmann::json FlightRig::daemon_config() const {

@@ -92,8 +92,18 @@ class FlightRig {
   template <class Pred>
   void wait_for(const char* stage, Pred done);
 
+  // Made first and removed last, also when the constructor throws half-way.
+  struct TempDir {
+    TempDir();
+    ~TempDir();
+    TempDir(const TempDir&) = delete;
+    TempDir& operator=(const TempDir&) = delete;
+    std::filesystem::path path;
+  };
+
   RigOptions options_;
-  std::filesystem::path dir_;
+  TempDir temp_;
+  const std::filesystem::path& dir_ = temp_.path;
   boost::asio::io_context service_io_;  // the emulator's handshake
   boost::asio::io_context daemon_io_;
   std::unique_ptr<natnet::Emulator> motive_;
