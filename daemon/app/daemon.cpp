@@ -15,6 +15,7 @@
 
 #include "app/version.hpp"
 #include "estimation/estimator.hpp"
+#include "hoverlink/protocol.hpp"
 
 namespace hoverlink::app {
 namespace {
@@ -43,15 +44,7 @@ bool is_warning_event(const std::string& event) {
 }
 
 const char* vehicle_state_name(const std::optional<std::uint8_t>& state) {
-  if (!state) return "?";
-  switch (*state) {
-    case HL_SHIM_DISARMED: return "DISARMED";
-    case HL_SHIM_ARMED: return "ARMED";
-    case HL_SHIM_FLYING: return "FLYING";
-    case HL_SHIM_FAILSAFE: return "FAILSAFE";
-    case HL_SHIM_LANDED: return "LANDED";
-    default: return "UNKNOWN";
-  }
+  return state ? protocol::vehicle_state_name(*state) : "?";
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "control/gains_report.hpp"
+#include "hoverlink/protocol.hpp"
 
 namespace hoverlink::ground {
 namespace {
@@ -15,38 +16,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Time constant of the hover-thrust estimate used while holding without mocap.
 constexpr double kHoverThrustTauS = 1.0;
 
-const char* vehicle_state_name(std::uint8_t state) {
-  switch (state) {
-    case HL_SHIM_DISARMED: return "DISARMED";
-    case HL_SHIM_ARMED: return "ARMED";
-    case HL_SHIM_FLYING: return "FLYING";
-    case HL_SHIM_FAILSAFE: return "FAILSAFE";
-    case HL_SHIM_LANDED: return "LANDED";
-    default: return "UNKNOWN";
-  }
-}
-
-const char* vehicle_reason_name(std::uint8_t reason) {
-  switch (reason) {
-    case HL_REASON_NONE: return "none";
-    case HL_REASON_BOOT: return "boot";
-    case HL_REASON_ARM_COMMAND: return "arm command";
-    case HL_REASON_DISARM_COMMAND: return "disarm command";
-    case HL_REASON_THRUST: return "thrust above idle";
-    case HL_REASON_LINK_LOST: return "link lost";
-    case HL_REASON_CUTOFF_TIMEOUT: return "failsafe cut-off timeout";
-    case HL_REASON_TOUCHDOWN: return "touchdown";
-    case HL_REASON_KILL: return "kill";
-    case HL_REASON_BAD_INPUT: return "bad sensor or command input";
-    case HL_REASON_TILT_LIMIT: return "tilt limit";
-    case HL_REASON_NO_PARAMS: return "no parameter set applied";
-    case HL_REASON_THRUST_NOT_ZERO: return "command thrust not zero";
-    default: return "unknown";
-  }
-}
-
 std::string vehicle_reason_of(const link::LinkHealth& link) {
-  return link.telemetry ? vehicle_reason_name(link.telemetry->reason) : "no telemetry";
+  return link.telemetry ? protocol::vehicle_reason_name(link.telemetry->reason) : "no telemetry";
 }
 
 nlohmann::json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -194,7 +165,7 @@ StepResult GroundCore::step(double now_s, const link::LinkHealth& link) {
                  fmt::format("arming refused: the vehicle did not report ARMED within {} s "
                              "(its state: {}, reason: {})",
                              config_.safety.arm_timeout_s,
-                             vehicle_is ? vehicle_state_name(*vehicle) : "unknown",
+                             vehicle_is ? protocol::vehicle_state_name(*vehicle) : "unknown",
                              vehicle_reason_of(link)));
         result.command->flags = 0;
       }
@@ -218,7 +189,7 @@ StepResult GroundCore::step(double now_s, const link::LinkHealth& link) {
       }
       if (vstate_is(HL_SHIM_LANDED) || vstate_is(HL_SHIM_DISARMED)) {
         set_mode(vstate_is(HL_SHIM_LANDED) ? Mode::landed : Mode::disarmed,
-                 "the vehicle reports " + std::string(vehicle_state_name(*vehicle)) +
+                 "the vehicle reports " + std::string(protocol::vehicle_state_name(*vehicle)) +
                      " (reason: " + vehicle_reason_of(link) + ")");
         result.command = zero;
         break;
@@ -294,7 +265,7 @@ StepResult GroundCore::step(double now_s, const link::LinkHealth& link) {
     case Mode::failsafe_landing:
       if (vstate_is(HL_SHIM_LANDED) || vstate_is(HL_SHIM_DISARMED)) {
         set_mode(vstate_is(HL_SHIM_LANDED) ? Mode::landed : Mode::disarmed,
-                 "the vehicle reports " + std::string(vehicle_state_name(*vehicle)));
+                 "the vehicle reports " + std::string(protocol::vehicle_state_name(*vehicle)));
         result.command = zero;
       }
       break;  // no COMMAND: the vehicle's failsafe is landing it
@@ -347,9 +318,9 @@ OperatorResult GroundCore::arm(double now_s, const link::LinkHealth& link) {
   }
   if (!link.vehicle_state ||
       (*link.vehicle_state != HL_SHIM_DISARMED && *link.vehicle_state != HL_SHIM_LANDED)) {
-    return refuse(fmt::format("arm refused: the vehicle is {} (it must be DISARMED)",
-                              link.vehicle_state ? vehicle_state_name(*link.vehicle_state)
-                                                 : "unknown"));
+    return refuse(fmt::format(
+        "arm refused: the vehicle is {} (it must be DISARMED)",
+        link.vehicle_state ? protocol::vehicle_state_name(*link.vehicle_state) : "unknown"));
   }
   const auto estimate = estimator_.estimate(now_s);
   const double tilt = std::max(std::abs(estimate.angles.phi), std::abs(estimate.angles.theta));
@@ -610,11 +581,11 @@ nlohmann::json GroundCore::status(double now_s, const link::LinkHealth& link) co
         {"params_applied", link.params.applied},
         {"params_refusal", link.params.refusal}}}};
   if (link.vehicle_state) {
-    status["vehicle"]["state"] = vehicle_state_name(*link.vehicle_state);
+    status["vehicle"]["state"] = protocol::vehicle_state_name(*link.vehicle_state);
   }
   if (link.telemetry) {
     const auto& t = *link.telemetry;
-    status["vehicle"]["reason"] = vehicle_reason_name(t.reason);
+    status["vehicle"]["reason"] = protocol::vehicle_reason_name(t.reason);
     status["vehicle"]["battery_v"] = t.battery_v;
     status["vehicle"]["imu_angles_rad"] = {t.roll, t.pitch, t.yaw};
     status["vehicle"]["pwm_us"] = {t.pwm_us[0], t.pwm_us[1], t.pwm_us[2], t.pwm_us[3]};

@@ -14,7 +14,8 @@ target_include_directories(hoverlink_sim PUBLIC
   # shim/airframe.h (motor geometry) and hoverlink/conventions.h: header-only C99, shared.
   "${PROJECT_SOURCE_DIR}/firmware_shim/include"
   "${PROJECT_SOURCE_DIR}/protocol/include")
-target_link_libraries(hoverlink_sim PUBLIC hoverlink_common Eigen3::Eigen)
+# estimation: the angle convention (estimation/conventions.hpp) for the IMU model.
+target_link_libraries(hoverlink_sim PUBLIC hoverlink_common hoverlink_estimation Eigen3::Eigen)
 
 # Batch mode (still pure: virtual clock, no sockets): the simulated vehicle with the real
 # firmware shim on its host HAL, the NatNet encode/parse path, scenarios, and the runner that

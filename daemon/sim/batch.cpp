@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "estimation/conventions.hpp"
+#include "hoverlink/protocol.hpp"
 #include "sim/rng.hpp"
 
 #ifndef HOVERLINK_VERSION
@@ -332,8 +333,10 @@ void BatchRunner::write_row(double t_s, const ground::StepResult& result) {
 void BatchRunner::note_vehicle_changes() {
   const auto& shim = vehicle_.shim();
   if (shim.state != last_shim_state_) {
-    record(vehicle_.time(), fmt::format("vehicle: {} -> {} ({})", shim_state_name(last_shim_state_),
-                                        shim_state_name(shim.state), shim_reason_name(shim.reason)));
+    record(vehicle_.time(),
+           fmt::format("vehicle: {} -> {} ({})", protocol::vehicle_state_name(last_shim_state_),
+                       protocol::vehicle_state_name(shim.state),
+                       protocol::vehicle_reason_name(shim.reason)));
     last_shim_state_ = shim.state;
     last_shim_reason_ = shim.reason;
   }
@@ -449,11 +452,11 @@ nlohmann::json BatchRunner::sidecar() const {
   }
   nlohmann::json states = nlohmann::json::object();
   for (std::uint8_t s = HL_SHIM_DISARMED; s <= HL_SHIM_LANDED; ++s) {
-    states[std::to_string(s)] = shim_state_name(s);
+    states[std::to_string(s)] = protocol::vehicle_state_name(s);
   }
   nlohmann::json reasons = nlohmann::json::object();
   for (std::uint8_t r = HL_REASON_NONE; r <= HL_REASON_THRUST_NOT_ZERO; ++r) {
-    reasons[std::to_string(r)] = shim_reason_name(r);
+    reasons[std::to_string(r)] = protocol::vehicle_reason_name(r);
   }
   const auto& sc = setup_.scenario;
   return {{"generator", "hoverlink-sim batch"},
@@ -517,8 +520,8 @@ nlohmann::json BatchRunner::summary() const {
       {"duration_s", sc.duration_s},
       {"simulated_s", sim_time},
       {"outcome",
-       {{"vehicle_state", shim_state_name(shim.state)},
-        {"vehicle_reason", shim_reason_name(shim.reason)},
+       {{"vehicle_state", protocol::vehicle_state_name(shim.state)},
+        {"vehicle_reason", protocol::vehicle_reason_name(shim.reason)},
         {"ground_mode", ground::to_string(core_.mode())},
         {"on_ground", w.plant().on_ground()},
         {"flew", flew_},
@@ -528,15 +531,17 @@ nlohmann::json BatchRunner::summary() const {
         {"final_position_m", vec_json(vehicle_.true_pivot_position())},
         {"touchdowns", touchdowns}}},
       {"tracking",
-       {{"what", "true rigid-body pivot minus the reference, at each control step that ran the "
-                 "controller"},
+       {{"what",
+         "true rigid-body pivot minus the reference, at each control step that ran the "
+         "controller"},
         {"phases", phases},
         {"windows", windows}}},
       {"energy",
        {{"paper_metric",
-         {{"formula", "E(t) = m g (z - z_rest) + 1/2 m |v|^2 + 1/2 w^T J w: potential plus "
-                      "kinetic energy of the vehicle (a function of the state only); reported "
-                      "as its time integral and mean over the run"},
+         {{"formula",
+           "E(t) = m g (z - z_rest) + 1/2 m |v|^2 + 1/2 w^T J w: potential plus "
+           "kinetic energy of the vehicle (a function of the state only); reported "
+           "as its time integral and mean over the run"},
           {"integral_J_s", energy.mechanical_energy_integral_J_s},
           {"mean_J", sim_time > 0 ? energy.mechanical_energy_integral_J_s / sim_time : 0.0},
           {"max_J", energy.max_mechanical_energy_J}}},
@@ -568,7 +573,8 @@ nlohmann::json BatchRunner::summary() const {
           {"rx_crc_failures", link_health.ground_rx.crc_failures},
           {"rx_auth_failures", link_health.ground_rx.auth_failures},
           {"rx_gaps", link_health.ground_rx.gaps},
-          {"rx_framing_errors", link_health.ground_rx.framing_errors + link_health.ground_rx.oversize},
+          {"rx_framing_errors",
+           link_health.ground_rx.framing_errors + link_health.ground_rx.oversize},
           {"rx_malformed", link_health.ground_rx.malformed},
           {"vehicle_rx_crc_failures", link_health.vehicle_rx.crc_failures},
           {"rtt_mean_ms", link_health.rtt.mean_s * 1e3},

@@ -102,12 +102,12 @@ const ImuSample& ImuModel::capture(const PlantState& state, const PlantOutputs& 
                  normal3(rng_, config_.gyro_noise_density_rad_s_rthz * rate_root);
   s.accel_m_s2 = outputs.specific_force_body_m_s2 + accel_bias_ +
                  normal3(rng_, config_.accel_noise_density_m_s2_rthz * rate_root);
-  const PaperAngles truth = paper_angles_from_quaternion(state.attitude);
+  const PaperAngles truth = estimation::angles_from_quaternion(state.attitude);
   s.angles.phi = truth.phi + angle_bias_.x() + rng_.normal(config_.angle_noise_rad[0]);
   s.angles.theta = truth.theta + angle_bias_.y() + rng_.normal(config_.angle_noise_rad[1]);
   s.angles.psi = wrap_pi(truth.psi + angle_bias_.z() + rng_.normal(config_.angle_noise_rad[2]));
   // The AHRS derives the angle rates from its gyro and its attitude.
-  s.angle_rates_rad_s = paper_rates_from_body_rates(s.angles, s.gyro_rad_s);
+  s.angle_rates_rad_s = estimation::angle_rates_from_body_rates(s.angles, s.gyro_rad_s);
 
   // Keep only what latest() can still return: the newest available sample and those pending.
   queue_.push_back(s);

@@ -19,12 +19,16 @@
 #include <Eigen/Geometry>
 
 #include "common/vehicle_params.hpp"
+#include "estimation/conventions.hpp"
 #include "sim/config.hpp"
-#include "sim/paper_angles.hpp"
 #include "sim/plant.hpp"
 #include "sim/rng.hpp"
 
 namespace hoverlink::sim {
+
+// The paper's angles, as the onboard AHRS reports them (the one convention:
+// estimation/conventions.hpp).
+using estimation::PaperAngles;
 
 // Pose between two plant states: cubic Hermite in position (from the velocities), slerp in
 // attitude, linear in velocity and body rate. t is clamped to [a.t_s, b.t_s].

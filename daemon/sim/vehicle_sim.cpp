@@ -188,34 +188,4 @@ void VehicleSim::run_vehicle() {
   stats_.downlink_bytes += n;
 }
 
-const char* shim_state_name(std::uint8_t state) {
-  switch (state) {
-    case HL_SHIM_DISARMED: return "DISARMED";
-    case HL_SHIM_ARMED: return "ARMED";
-    case HL_SHIM_FLYING: return "FLYING";
-    case HL_SHIM_FAILSAFE: return "FAILSAFE";
-    case HL_SHIM_LANDED: return "LANDED";
-    default: return "UNKNOWN";
-  }
-}
-
-const char* shim_reason_name(std::uint8_t reason) {
-  switch (reason) {
-    case HL_REASON_NONE: return "none";
-    case HL_REASON_BOOT: return "boot";
-    case HL_REASON_ARM_COMMAND: return "arm command";
-    case HL_REASON_DISARM_COMMAND: return "disarm command";
-    case HL_REASON_THRUST: return "thrust above idle";
-    case HL_REASON_LINK_LOST: return "link lost";
-    case HL_REASON_CUTOFF_TIMEOUT: return "failsafe cut-off timeout";
-    case HL_REASON_TOUCHDOWN: return "touchdown";
-    case HL_REASON_KILL: return "kill";
-    case HL_REASON_BAD_INPUT: return "bad input";
-    case HL_REASON_TILT_LIMIT: return "tilt limit";
-    case HL_REASON_NO_PARAMS: return "no parameter set";
-    case HL_REASON_THRUST_NOT_ZERO: return "thrust not zero";
-    default: return "unknown";
-  }
-}
-
 }  // namespace hoverlink::sim

@@ -143,8 +143,4 @@ class VehicleSim {
   EnergyTotals energy_;
 };
 
-// The shim's state and reason names (for logs and summaries).
-[[nodiscard]] const char* shim_state_name(std::uint8_t state);
-[[nodiscard]] const char* shim_reason_name(std::uint8_t reason);
-
 }  // namespace hoverlink::sim

@@ -133,6 +133,56 @@ std::string_view to_string(MessageType type) noexcept {
   return "?";
 }
 
+const char* vehicle_state_name(std::uint8_t state) noexcept {
+  switch (state) {
+    case HL_SHIM_DISARMED:
+      return "DISARMED";
+    case HL_SHIM_ARMED:
+      return "ARMED";
+    case HL_SHIM_FLYING:
+      return "FLYING";
+    case HL_SHIM_FAILSAFE:
+      return "FAILSAFE";
+    case HL_SHIM_LANDED:
+      return "LANDED";
+    default:
+      return "UNKNOWN";
+  }
+}
+
+const char* vehicle_reason_name(std::uint8_t reason) noexcept {
+  switch (reason) {
+    case HL_REASON_NONE:
+      return "none";
+    case HL_REASON_BOOT:
+      return "boot";
+    case HL_REASON_ARM_COMMAND:
+      return "arm command";
+    case HL_REASON_DISARM_COMMAND:
+      return "disarm command";
+    case HL_REASON_THRUST:
+      return "thrust above idle";
+    case HL_REASON_LINK_LOST:
+      return "link lost";
+    case HL_REASON_CUTOFF_TIMEOUT:
+      return "failsafe cut-off timeout";
+    case HL_REASON_TOUCHDOWN:
+      return "touchdown";
+    case HL_REASON_KILL:
+      return "kill";
+    case HL_REASON_BAD_INPUT:
+      return "bad sensor or command input";
+    case HL_REASON_TILT_LIMIT:
+      return "tilt limit";
+    case HL_REASON_NO_PARAMS:
+      return "no parameter set applied";
+    case HL_REASON_THRUST_NOT_ZERO:
+      return "command thrust not zero";
+    default:
+      return "unknown";
+  }
+}
+
 std::optional<Message> decode_payload(MessageType type,
                                       std::span<const std::uint8_t> payload) noexcept {
   const int size = hl_payload_size(static_cast<std::uint8_t>(type));

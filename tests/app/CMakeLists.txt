@@ -13,21 +13,14 @@ if(TARGET test_hoverlinkd_cli)
   add_dependencies(test_hoverlinkd_cli hoverlinkd hoverlink)
 endif()
 # Loopback flights against the simulator (real UDP, pty, shim) in real time: RUN_SERIAL (one at
-# a time, nothing else beside them: they are timing-sensitive). hoverlink_add_test has no
-# RUN_SERIAL, so the same steps here by hand.
-if(TARGET hoverlink-sim AND NOT HOVERLINK_FUZZ)
-  add_executable(test_loopback test_loopback.cpp)
-  hoverlink_warnings(test_loopback)
-  target_link_libraries(test_loopback PRIVATE hoverlink_app hoverlink_shim_host_hal
-    GTest::gtest GTest::gmock GTest::gtest_main)
-  target_compile_definitions(test_loopback PRIVATE
-    HOVERLINK_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    HOVERLINKD_PATH="$<TARGET_FILE:hoverlinkd>" HOVERLINK_SIM_PATH="$<TARGET_FILE:hoverlink-sim>")
+# a time, nothing else beside them: they are timing-sensitive).
+if(TARGET hoverlink-sim AND HOVERLINK_TESTS)
+  hoverlink_add_test(test_loopback SOURCES test_loopback.cpp
+    LIBS hoverlink_app hoverlink_shim_host_hal
+    DEFINITIONS HOVERLINKD_PATH="$<TARGET_FILE:hoverlinkd>"
+      HOVERLINK_SIM_PATH="$<TARGET_FILE:hoverlink-sim>"
+    LABELS integration TIMEOUT 120 RUN_SERIAL)
   add_dependencies(test_loopback hoverlinkd hoverlink-sim)
-  gtest_discover_tests(test_loopback
-    DISCOVERY_MODE PRE_TEST
-    DISCOVERY_TIMEOUT 60
-    PROPERTIES TIMEOUT 120 LABELS integration RUN_SERIAL TRUE)
 endif()
 
 # Fuzz targets of the daemon's text inputs. fuzz_daemon_config: the whole configuration, files

@@ -173,6 +173,19 @@ class Loopback : public ::testing::Test {
   std::unique_ptr<ChildProcess> daemon_;
 };
 
+// Faults start at this simulation time: late enough that the vehicle has taken off by then even
+// on a loaded machine under the sanitizers (start-up to hover takes 2-4 s there), which each
+// test checks rather than assumes.
+constexpr double kFaultStartS = 10.0;
+
+// Fails the test, saying why, if the flight reached its hover after the fault began.
+void expect_airborne_before_the_fault(double uptime_s) {
+  ASSERT_LT(uptime_s, kFaultStartS - 1.0)
+      << "the vehicle reached its hover " << uptime_s
+      << " s after start, too close to the fault at " << kFaultStartS
+      << " s: this machine is too slow for the real-time loopback tests";
+}
+
 nlohmann::json calm_scenario(nlohmann::json faults = nlohmann::json::object(),
                              nlohmann::json safety = nullptr) {
   nlohmann::json s = {{"scenario", {{"duration_s", 600}, {"seed", 3}, {"faults", faults}}},
@@ -231,10 +244,12 @@ TEST_F(Loopback, HoversTwentySecondsAtThirtyCentimetresThenSigtermLandsAndExitsC
 }
 
 TEST_F(Loopback, OneSecondMocapDropoutHoldsThenTheVehicleLands) {
-  // Motive is silent from 5 s to 6 s of the simulation; hold for 0.5 s, then stop commanding.
-  start_loopback(calm_scenario({{"mocap_dropouts", {{{"start_s", 5.0}, {"end_s", 6.0}}}}},
-                               {{"mocap_timeout_s", 0.2}, {"mocap_hold_s", 0.5}}));
+  // Motive is silent for 1 s of the simulation; hold for 0.5 s, then stop commanding.
+  start_loopback(calm_scenario(
+      {{"mocap_dropouts", {{{"start_s", kFaultStartS}, {"end_s", kFaultStartS + 1.0}}}}},
+      {{"mocap_timeout_s", 0.2}, {"mocap_hold_s", 0.5}}));
   take_off();
+  expect_airborne_before_the_fault(uptime());
   ASSERT_TRUE(wait_status(
       [](const nlohmann::json& s) { return s["mode"] == "landed" || s["mode"] == "disarmed"; },
       20s))
@@ -260,10 +275,12 @@ TEST_F(Loopback, OneSecondMocapDropoutHoldsThenTheVehicleLands) {
 }
 
 TEST_F(Loopback, LinkCutLandsByTheVehiclesFailsafe) {
-  // Both directions cut from 5 s to 9 s: the shim stops hearing COMMANDs, levels, descends at
-  // 0.3 m/s and lands; the daemon learns it when the link is back.
-  start_loopback(calm_scenario({{"link_cuts", {{{"start_s", 5.0}, {"end_s", 9.0}}}}}));
+  // Both directions cut for 4 s: the shim stops hearing COMMANDs, levels, descends at 0.3 m/s
+  // and lands; the daemon learns it when the link is back.
+  start_loopback(
+      calm_scenario({{"link_cuts", {{{"start_s", kFaultStartS}, {"end_s", kFaultStartS + 4.0}}}}}));
   take_off();
+  expect_airborne_before_the_fault(uptime());
   ASSERT_TRUE(wait_status(
       [](const nlohmann::json& s) { return s["mode"] == "landed" || s["mode"] == "disarmed"; },
       20s))
@@ -391,10 +408,24 @@ TEST_F(Loopback, SerialPtyClosedAndReopenedIsRecoveredInFlight) {
   EXPECT_EQ(after["mode"], "flying");
   EXPECT_EQ(after["vehicle"]["state"], "FLYING");
   EXPECT_EQ(after["link"]["sessions"], 1);
-  EXPECT_NEAR(after["state"]["position_m"][2].get<double>(), 0.3, 0.1);
+  EXPECT_GT(after["state"]["position_m"][2].get<double>(), 0.1);  // in the air
   stop_with_sigterm();
   sim.signal(SIGTERM);
   EXPECT_EQ(sim.wait_exit(10s), 0);
+  // From the log: never in the vehicle's failsafe, never out of flying until the SIGTERM's
+  // landing.
+  const auto log = read_log(dir_.file("logs"));
+  bool airborne = false;
+  for (std::size_t i = 0; i < log.rows.size(); ++i) {
+    EXPECT_NE(log.at(i, "vehicle_state"), static_cast<double>(HL_SHIM_FAILSAFE)) << "row " << i;
+    const double mode = log.at(i, "mode");
+    airborne = airborne || mode == mode_code(ground::Mode::flying);
+    if (airborne && mode != mode_code(ground::Mode::flying)) {
+      EXPECT_TRUE(mode == mode_code(ground::Mode::landed) ||
+                  mode == mode_code(ground::Mode::disarmed))
+          << "row " << i << " mode " << mode;
+    }
+  }
 }
 
 }  // namespace

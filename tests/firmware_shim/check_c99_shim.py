@@ -19,7 +19,9 @@ ALLOWED_LIBC = {
     "sqrtf", "cosf", "sinf", "sincosf", "fabsf", "fmodf", "ceilf", "floorf", "acosf",
     "atan2f", "tanf",
 }
-ALLOWED_PREFIXES = ("hl_", "__asan_", "__ubsan_", "__sanitizer_", "__tsan_")
+# Sanitizer and fuzzer-coverage instrumentation (ASan, UBSan, SanitizerCoverage's sections).
+ALLOWED_PREFIXES = ("hl_", "__asan_", "__ubsan_", "__sanitizer_", "__tsan_", "__sancov_",
+                    "__start___sancov_", "__stop___sancov_")
 ALLOWED_EXACT = {"_GLOBAL_OFFSET_TABLE_", "__stack_chk_fail", "__stack_chk_guard"}
 FORBIDDEN = re.compile(
     r"^(malloc|calloc|realloc|free|aligned_alloc|posix_memalign|strdup|"
@@ -30,6 +32,10 @@ FORBIDDEN = re.compile(
 ALLOWED_SYSTEM_HEADERS = {"stdint.h", "stddef.h", "string.h", "math.h"}
 # Host-only parts: the host HAL is not built for the vehicle.
 HOST_ONLY = {"hoverlink/shim/host_hal.h"}
+# Writable data the sanitizers and coverage instrumentation add (clang's UBSan source locations,
+# ASan's global descriptors, SanitizerCoverage's switch tables): not the shim's own state. The
+# normal build, which has none of them, checks the shim strictly.
+INSTRUMENTATION_DATA_PREFIXES = ("__unnamed_", "__sancov_gen_", "___asan_gen_", "__asan_gen_")
 
 
 def check_symbols(nm, libraries):
@@ -53,7 +59,8 @@ def check_symbols(nm, libraries):
                              capture_output=True, text=True).stdout
         for line in out.splitlines():
             parts = line.split()
-            if len(parts) >= 2 and parts[1] in ("B", "b", "D", "d", "C", "G", "g", "S", "s"):
+            if len(parts) >= 2 and parts[1] in ("B", "b", "D", "d", "C", "G", "g", "S", "s") \
+                    and not parts[0].startswith(INSTRUMENTATION_DATA_PREFIXES):
                 bad.append(f"{lib}: writable static data {parts[0]} ({parts[1]})")
     print("undefined symbols of the shim:", ", ".join(sorted(seen)))
     for b in bad:

@@ -14,7 +14,6 @@ using shimtest::Rig;
 namespace {
 
 constexpr std::uint8_t ARM = HL_CMD_FLAG_ARM;
-constexpr std::uint8_t LAND = HL_CMD_FLAG_LAND;
 constexpr std::uint8_t KILL = HL_CMD_FLAG_KILL;
 
 // In the air: the accelerometer reads what the thrust explains (no ground contact), so only

@@ -1,8 +1,8 @@
 # Smoke test of the paper reproduction's analysis (scripts/paper): the energy and tracking
 # metrics on synthetic data and a tiny synthetic flight log, each with a known answer.
 # Debian's python3 with python3-numpy (scripts/setup); no compiled code.
-if(HOVERLINK_FUZZ)
-  return()  # the fuzz build runs fuzzers only
+if(NOT HOVERLINK_TESTS)
+  return()  # e.g. the fuzz preset: fuzzers only
 endif()
 find_program(HOVERLINK_SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT HOVERLINK_SYSTEM_PYTHON3)

@@ -16,7 +16,7 @@ hoverlink_add_test(test_protocol_vectors
   SOURCES test_vectors.cpp
   LIBS hoverlink_protocol PkgConfig::SODIUM nlohmann_json::nlohmann_json)
 
-if(NOT HOVERLINK_FUZZ)
+if(HOVERLINK_TESTS)
   # The worked examples of SPEC.md §9 are generated from the vectors and checked here.
   add_executable(gen_spec_examples gen_spec_examples.cpp)
   hoverlink_warnings(gen_spec_examples)

@@ -39,6 +39,7 @@ foreach(line IN LISTS lines)
          OR sym MATCHES "^(memcpy|memmove|memset|memcmp|memchr|strlen|strcmp|strncmp)$"
          OR sym MATCHES "^(sin|cos|tan|asin|acos|atan|atan2|sqrt|fabs|floor|ceil|fmod|exp|log|pow|round|lround|trunc|copysign)f?$"
          OR sym MATCHES "^__(asan|ubsan|sanitizer|sancov|tsan|msan)_"              # sanitizer builds
+         OR sym MATCHES "^__(start|stop)___sancov_"                              # clang coverage sections
          OR sym MATCHES "^(__stack_chk_fail|__stack_chk_guard|_GLOBAL_OFFSET_TABLE_)$")
     # allowed
   else()

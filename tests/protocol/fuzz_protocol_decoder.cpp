@@ -13,6 +13,7 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "helpers.hpp"
 #include "hoverlink/protocol.h"
 
 namespace {
@@ -89,10 +90,7 @@ bool payload_round_trips(std::uint8_t type, const std::uint8_t* p, std::uint8_t*
   }
 }
 
-std::uint64_t judged(const hl_link_counters& c) {
-  return std::uint64_t{c.frames_accepted} + c.framing_errors + c.oversize + c.crc_failures +
-         c.malformed + c.auth_failures + c.replays + c.no_session + c.invalid_payload;
-}
+using hltest::judged;
 
 void run(hl_link link, const std::uint8_t* data, std::size_t size) {
   std::uint8_t block[HL_MAX_WIRE_FRAME + 1];  // the bytes of the current block, as received

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -190,5 +191,33 @@ inline std::optional<Bytes> ref_cobs_decode(const Bytes& in) {
   }
   return out;
 }
+
+// Every block a receiver judged: the sum of the counters that each count one verdict.
+inline std::uint64_t judged(const hl_link_counters& c) {
+  return std::uint64_t{c.frames_accepted} + c.framing_errors + c.oversize + c.crc_failures +
+         c.malformed + c.auth_failures + c.replays + c.no_session + c.invalid_payload;
+}
+
+// Splits a stream the way SPEC §2 does, to count the blocks a receiver must judge: runs between
+// delimiters, empty runs ignored, a run longer than HL_MAX_WIRE_FRAME counted once.
+struct BlockCounter {
+  std::size_t run = 0;
+  bool over = false;
+  std::uint64_t blocks = 0;
+  void add(const Bytes& bytes) {
+    for (const std::uint8_t b : bytes) {
+      if (b == 0) {
+        if (run > 0 && !over) {
+          ++blocks;
+        }
+        run = 0;
+        over = false;
+      } else if (!over && ++run > HL_MAX_WIRE_FRAME) {
+        ++blocks;
+        over = true;
+      }
+    }
+  }
+};
 
 }  // namespace hltest

@@ -14,7 +14,9 @@
 #include "helpers.hpp"
 #include "hoverlink/protocol.h"
 
+using hltest::BlockCounter;
 using hltest::Bytes;
+using hltest::judged;
 
 namespace {
 
@@ -117,32 +119,6 @@ class Channel {
   long next_ = 0;
   std::uint64_t events_[5] = {};
 };
-
-// Splits a stream the way SPEC §2 does, to count the blocks a receiver must judge.
-struct BlockCounter {
-  std::size_t run = 0;
-  bool over = false;
-  std::uint64_t blocks = 0;
-  void add(const Bytes& bytes) {
-    for (const std::uint8_t b : bytes) {
-      if (b == 0) {
-        if (run > 0 && !over) {
-          ++blocks;
-        }
-        run = 0;
-        over = false;
-      } else if (!over && ++run > HL_MAX_WIRE_FRAME) {
-        ++blocks;
-        over = true;
-      }
-    }
-  }
-};
-
-std::uint64_t judged(const hl_link_counters& c) {
-  return std::uint64_t{c.frames_accepted} + c.framing_errors + c.oversize + c.crc_failures +
-         c.malformed + c.auth_failures + c.replays + c.no_session + c.invalid_payload;
-}
 
 struct Direction {
   using PayloadFn = void (*)(std::uint32_t, std::uint8_t*);

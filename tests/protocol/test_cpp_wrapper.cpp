@@ -149,7 +149,8 @@ TEST(ProtocolCpp, SendStatuses) {
   EXPECT_EQ(c.ground.send_sync(0, 1, buf).status, hp::SendStatus::invalid_argument);
   std::array<std::uint8_t, 17> small{};
   EXPECT_EQ(c.ground.send(hp::Command{}, small).status, hp::SendStatus::buffer_too_small);
-  EXPECT_EQ(c.vehicle.send_hello(static_cast<hl_shim_state>(9), buf).status,
+  // 7: not a state, yet inside the enum's value range (0..7), so the cast itself is defined.
+  EXPECT_EQ(c.vehicle.send_hello(static_cast<hl_shim_state>(7), buf).status,
             hp::SendStatus::invalid_argument);
   c.ground.raw().tx_counter = HL_COUNTER_RESYNC_AT;
   EXPECT_EQ(c.ground.send(hp::Command{}, buf).status, hp::SendStatus::counter_exhausted);

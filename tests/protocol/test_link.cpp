@@ -11,9 +11,11 @@
 #include "helpers.hpp"
 #include "hoverlink/protocol.h"
 
+using hltest::BlockCounter;
 using hltest::Bytes;
 using hltest::Craft;
 using hltest::feed;
+using hltest::judged;
 using hltest::kKey;
 using hltest::Pair;
 using V = std::vector<hl_rx_status>;
@@ -39,30 +41,11 @@ std::uint32_t challenge_from_libsodium(std::uint32_t boot_id, std::uint32_t k) {
   return hl_get_u32(out);
 }
 
-std::uint64_t judged(const hl_link_counters& c) {
-  return std::uint64_t{c.frames_accepted} + c.framing_errors + c.oversize + c.crc_failures +
-         c.malformed + c.auth_failures + c.replays + c.no_session + c.invalid_payload;
-}
-
-// Blocks a stream holds as the SPEC splits it: runs between delimiters, empty runs ignored,
-// a run longer than HL_MAX_WIRE_FRAME counted once.
+// Blocks a stream holds as the SPEC splits it.
 std::uint64_t reference_blocks(const Bytes& stream) {
-  std::uint64_t blocks = 0;
-  std::size_t run = 0;
-  bool over = false;
-  for (const std::uint8_t b : stream) {
-    if (b == 0) {
-      if (run > 0 && !over) {
-        ++blocks;
-      }
-      run = 0;
-      over = false;
-    } else if (!over && ++run > HL_MAX_WIRE_FRAME) {
-      ++blocks;
-      over = true;
-    }
-  }
-  return blocks;
+  BlockCounter counter;
+  counter.add(stream);
+  return counter.blocks;
 }
 
 }  // namespace

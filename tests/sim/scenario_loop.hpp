@@ -64,7 +64,7 @@ inline ScenarioResult run_paper_scenario(const VehicleParams& v, SimConfig c, do
     const double tn = world.time();
     const auto& s = world.state();
     if (tn >= 60.0 && tn < 150.0) {
-      r.mean_theta_in_wind += paper_angles_from_quaternion(s.attitude).theta;
+      r.mean_theta_in_wind += estimation::angles_from_quaternion(s.attitude).theta;
       r.max_abs_x_in_wind = std::max(r.max_abs_x_in_wind, std::abs(s.position_m.x()));
       ++n_theta;
     }

@@ -8,18 +8,15 @@
 #include <gtest/gtest.h>
 
 #include "hoverlink/shim/airframe.h"
-#include "sim/paper_angles.hpp"
 #include "sim/world.hpp"
 #include "sim_test_util.hpp"
 
-#if __has_include("estimation/conventions.hpp")
 #include "estimation/conventions.hpp"
-#define HOVERLINK_HAVE_ESTIMATION_CONVENTIONS 1
-#endif
 
 namespace hoverlink::sim {
 namespace {
 
+using estimation::PaperAngles;
 using testing::airborne;
 using testing::all;
 using testing::calm_config;
@@ -146,7 +143,7 @@ World tilted_world(const VehicleParams& v, const std::vector<int>& raised, doubl
 // The paper's model (2), with u the total thrust and the angles from the simulated quaternion.
 void expect_paper_model_holds(const VehicleParams& v, const World& world) {
   const PlantOutputs out = world.outputs();
-  const PaperAngles a = paper_angles_from_quaternion(world.state().attitude);
+  const PaperAngles a = estimation::angles_from_quaternion(world.state().attitude);
   const double u = out.total_thrust_N;
   const double m = v.mass_kg;
   const Eigen::Vector3d acc = out.acceleration_world_m_s2;
@@ -155,19 +152,13 @@ void expect_paper_model_holds(const VehicleParams& v, const World& world) {
   EXPECT_NEAR(m * acc.x(), -u * std::sin(a.theta), 1e-9);
   EXPECT_NEAR(m * acc.y(), u * std::cos(a.theta) * std::sin(a.phi), 1e-9);
   EXPECT_NEAR(m * acc.z(), u * std::cos(a.theta) * std::cos(a.phi) - m * v.gravity_m_s2, 1e-9);
-#ifdef HOVERLINK_HAVE_ESTIMATION_CONVENTIONS
-  const auto e = estimation::angles_from_quaternion(world.state().attitude);
-  EXPECT_NEAR(e.phi, a.phi, 1e-12);
-  EXPECT_NEAR(e.theta, a.theta, 1e-12);
-  EXPECT_NEAR(e.psi, a.psi, 1e-12);
-#endif
 }
 
 TEST(Convention, TiltPushingPlusXGivesNegativeTheta) {
   const VehicleParams v = dragless(default_vehicle());
   // Raising the rear motors (1, 2: x < 0) gives M_y = sum(-x_i T_i) > 0: nose down.
   const World world = tilted_world(v, {1, 2}, 20.0, 0.3);
-  const PaperAngles a = paper_angles_from_quaternion(world.state().attitude);
+  const PaperAngles a = estimation::angles_from_quaternion(world.state().attitude);
   EXPECT_GT(world.outputs().acceleration_world_m_s2.x(), 0.1);  // thrust pushes +x
   EXPECT_GT(world.state().velocity_m_s.x(), 0.0);
   EXPECT_LT(a.theta, -2.0 * kDeg);
@@ -180,7 +171,7 @@ TEST(Convention, TiltPushingPlusYGivesPositivePhi) {
   const VehicleParams v = dragless(default_vehicle());
   // Raising the right-hand motors (2, 3: y < 0) gives M_x = sum(y_i T_i) < 0.
   const World world = tilted_world(v, {2, 3}, 20.0, 0.3);
-  const PaperAngles a = paper_angles_from_quaternion(world.state().attitude);
+  const PaperAngles a = estimation::angles_from_quaternion(world.state().attitude);
   EXPECT_GT(world.outputs().acceleration_world_m_s2.y(), 0.1);  // thrust pushes +y
   EXPECT_GT(a.phi, 2.0 * kDeg);
   EXPECT_NEAR(a.theta, 0.0, 1e-9);
@@ -191,28 +182,30 @@ TEST(Convention, TiltPushingPlusYGivesPositivePhi) {
 TEST(Convention, IndependentRotationAgrees) {
   // A right-handed rotation about +y by +10 deg turns e_z toward +x: thrust pushes +x.
   const Eigen::Quaterniond pitch(Eigen::AngleAxisd(10 * kDeg, Eigen::Vector3d::UnitY()));
-  EXPECT_NEAR(paper_angles_from_quaternion(pitch).theta, -10 * kDeg, 1e-12);
+  EXPECT_NEAR(estimation::angles_from_quaternion(pitch).theta, -10 * kDeg, 1e-12);
   // About -x by 10 deg turns e_z toward +y: phi = +10 deg.
   const Eigen::Quaterniond roll(Eigen::AngleAxisd(-10 * kDeg, Eigen::Vector3d::UnitX()));
-  EXPECT_NEAR(paper_angles_from_quaternion(roll).phi, 10 * kDeg, 1e-12);
+  EXPECT_NEAR(estimation::angles_from_quaternion(roll).phi, 10 * kDeg, 1e-12);
   // Round trip and the rate maps.
   const PaperAngles a{0.3, -0.2, 2.5};
-  const PaperAngles b = paper_angles_from_rotation(rotation_from_paper_angles(a));
+  const PaperAngles b = estimation::angles_from_rotation(estimation::rotation_from_angles(a));
   EXPECT_NEAR(b.phi, a.phi, 1e-12);
   EXPECT_NEAR(b.theta, a.theta, 1e-12);
   EXPECT_NEAR(b.psi, a.psi, 1e-12);
   const Eigen::Vector3d rates(0.4, -0.7, 1.1);
-  EXPECT_NEAR((paper_rates_from_body_rates(a, body_rates_from_paper_rates(a, rates)) - rates)
+  EXPECT_NEAR((estimation::angle_rates_from_body_rates(
+                   a, estimation::body_rates_from_angle_rates(a, rates)) -
+               rates)
                   .norm(),
               0.0, 1e-12);
   // The body rate map against a finite difference of the rotation: omega^ = R^T R'.
   const double h = 1e-6;
   const PaperAngles a2{a.phi + h * rates.x(), a.theta + h * rates.y(), a.psi + h * rates.z()};
-  const Eigen::Matrix3d r1 = rotation_from_paper_angles(a);
-  const Eigen::Matrix3d r2 = rotation_from_paper_angles(a2);
+  const Eigen::Matrix3d r1 = estimation::rotation_from_angles(a);
+  const Eigen::Matrix3d r2 = estimation::rotation_from_angles(a2);
   const Eigen::Matrix3d skew = r1.transpose() * (r2 - r1) / h;
   const Eigen::Vector3d w(skew(2, 1), skew(0, 2), skew(1, 0));
-  EXPECT_NEAR((w - body_rates_from_paper_rates(a, rates)).norm(), 0.0, 1e-5);
+  EXPECT_NEAR((w - estimation::body_rates_from_angle_rates(a, rates)).norm(), 0.0, 1e-5);
 }
 
 TEST(Convention, DifferentialThrustSignsFollowAirframeFormulas) {
@@ -235,7 +228,7 @@ TEST(Convention, DifferentialThrustSignsFollowAirframeFormulas) {
   EXPECT_NEAR(out.moment_body_N_m.z(), mz, 1e-7);
   // Positive M_x rolls the +y side up: p > 0, thrust toward -y, phi < 0.
   EXPECT_GT(world.state().body_rate_rad_s.x(), 0.0);
-  const PaperAngles a = paper_angles_from_quaternion(world.state().attitude);
+  const PaperAngles a = estimation::angles_from_quaternion(world.state().attitude);
   EXPECT_LT(a.phi, -1.0 * kDeg);
   EXPECT_LT(out.acceleration_world_m_s2.y(), 0.0);
 
@@ -243,12 +236,12 @@ TEST(Convention, DifferentialThrustSignsFollowAirframeFormulas) {
   const World yaw = tilted_world(v, {0, 2}, 40.0, 0.5);
   EXPECT_GT(yaw.outputs().moment_body_N_m.z(), 0.0);
   EXPECT_GT(yaw.state().body_rate_rad_s.z(), 0.0);
-  EXPECT_GT(paper_angles_from_quaternion(yaw.state().attitude).psi, 0.0);
+  EXPECT_GT(estimation::angles_from_quaternion(yaw.state().attitude).psi, 0.0);
 
   // Raise the front motors (0, 3): nose up, thrust toward -x, theta > 0.
   const World nose_up = tilted_world(v, {0, 3}, 20.0, 0.2);
   EXPECT_LT(nose_up.outputs().moment_body_N_m.y(), 0.0);
-  EXPECT_GT(paper_angles_from_quaternion(nose_up.state().attitude).theta, 1.0 * kDeg);
+  EXPECT_GT(estimation::angles_from_quaternion(nose_up.state().attitude).theta, 1.0 * kDeg);
 }
 
 TEST(Plant, RotorSpeedFollowsFirstOrderLag) {

@@ -10,10 +10,7 @@
 #include "sim/world.hpp"
 #include "sim_test_util.hpp"
 
-#if __has_include("estimation/conventions.hpp")
 #include "estimation/conventions.hpp"
-#define HOVERLINK_HAVE_ESTIMATION_CONVENTIONS 1
-#endif
 
 namespace hoverlink::sim {
 namespace {
@@ -98,7 +95,7 @@ TEST(Imu, NoiselessAnglesAndRatesMatchTheConvention) {
   ImuModel imu(ic, 5);
   PlantState s;
   const PaperAngles truth{12 * kDeg, -7 * kDeg, 150 * kDeg};
-  s.attitude = Eigen::Quaterniond(rotation_from_paper_angles(truth));
+  s.attitude = Eigen::Quaterniond(estimation::rotation_from_angles(truth));
   s.body_rate_rad_s = Eigen::Vector3d(0.3, -0.2, 0.5);
   PlantOutputs out;
   out.specific_force_body_m_s2 = Eigen::Vector3d(0.1, 0.2, 9.0);
@@ -108,15 +105,10 @@ TEST(Imu, NoiselessAnglesAndRatesMatchTheConvention) {
   EXPECT_NEAR(m.angles.psi, truth.psi, 1e-12);
   EXPECT_EQ(m.gyro_rad_s, s.body_rate_rad_s);
   EXPECT_EQ(m.accel_m_s2, out.specific_force_body_m_s2);
-  EXPECT_NEAR((body_rates_from_paper_rates(m.angles, m.angle_rates_rad_s) - s.body_rate_rad_s)
-                  .norm(),
-              0.0, 1e-12);
-#ifdef HOVERLINK_HAVE_ESTIMATION_CONVENTIONS
-  const auto e = estimation::angles_from_quaternion(s.attitude);
-  EXPECT_NEAR(e.phi, m.angles.phi, 1e-12);
-  EXPECT_NEAR(e.theta, m.angles.theta, 1e-12);
-  EXPECT_NEAR(e.psi, m.angles.psi, 1e-12);
-#endif
+  EXPECT_NEAR(
+      (estimation::body_rates_from_angle_rates(m.angles, m.angle_rates_rad_s) - s.body_rate_rad_s)
+          .norm(),
+      0.0, 1e-12);
 }
 
 TEST(Imu, LatencyDelaysAvailability) {

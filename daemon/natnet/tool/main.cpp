@@ -109,6 +109,23 @@ struct BodyArg {
   std::string name;
 };
 
+// Runs io until SIGINT or SIGTERM, or for duration_s when it is positive.
+void run_until_signal_or(asio::io_context& io, double duration_s) {
+  asio::signal_set signals(io, SIGINT, SIGTERM);
+  signals.async_wait([&](const boost::system::error_code&, int) { io.stop(); });
+  asio::steady_timer end(io);
+  if (duration_s > 0) {
+    end.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+        std::chrono::duration<double>(duration_s)));
+    end.async_wait([&](const boost::system::error_code& ec) {
+      if (!ec) {
+        io.stop();
+      }
+    });
+  }
+  io.run();
+}
+
 int serve(EmulatorConfig config, const std::vector<std::string>& bodies, double duration_s, std::string motion) {
   asio::io_context io;
   Emulator emulator(io, config);
@@ -152,18 +169,7 @@ int serve(EmulatorConfig config, const std::vector<std::string>& bodies, double 
     });
   };
   update();
-  asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code&, int) { io.stop(); });
-  asio::steady_timer end(io);
-  if (duration_s > 0) {
-    end.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(duration_s)));
-    end.async_wait([&](const boost::system::error_code& ec) {
-      if (!ec) {
-        io.stop();
-      }
-    });
-  }
-  io.run();
+  run_until_signal_or(io, duration_s);
   const auto& c = emulator.counters();
   emit({{"emulator",
          {{"frames_sent", c.frames_sent}, {"connects", c.connects}, {"model_def_requests", c.model_def_requests},
@@ -211,18 +217,7 @@ int listen(ClientConfig config, std::uint64_t count, double duration_s) {
     }
   });
   client.start();
-  asio::signal_set signals(io, SIGINT, SIGTERM);
-  signals.async_wait([&](const boost::system::error_code&, int) { io.stop(); });
-  asio::steady_timer end(io);
-  if (duration_s > 0) {
-    end.expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(duration_s)));
-    end.async_wait([&](const boost::system::error_code& ec) {
-      if (!ec) {
-        io.stop();
-      }
-    });
-  }
-  io.run();
+  run_until_signal_or(io, duration_s);
   if (client.server_info()) {
     emit({{"server_info", tool::to_json(*client.server_info())}});
   }

@@ -26,6 +26,7 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "hoverlink/protocol.hpp"
 #include "link/ground_link.hpp"
 #include "sim/batch.hpp"
 #include "sim/loopback.hpp"
@@ -222,11 +223,12 @@ int command_loopback(const LoopbackOptions& o) {
   sim.stop();
   const auto& st = sim.stats();
   const auto& shim = sim.vehicle().shim();
-  spdlog::info("loopback: stopped at {:.3f} s virtual; {} ticks ({} late, at most {} steps at once, "
-               "max lag {:.1f} ms); {} mocap frames; {} bytes up, {} down ({} dropped); vehicle {}",
-               sim.virtual_time(), st.ticks, st.late_ticks, st.max_catch_up_steps,
-               st.max_lag_s * 1e3, st.mocap_frames_published, st.uplink_bytes, st.downlink_bytes,
-               st.downlink_bytes_dropped, shim_state_name(shim.state));
+  spdlog::info(
+      "loopback: stopped at {:.3f} s virtual; {} ticks ({} late, at most {} steps at once, "
+      "max lag {:.1f} ms); {} mocap frames; {} bytes up, {} down ({} dropped); vehicle {}",
+      sim.virtual_time(), st.ticks, st.late_ticks, st.max_catch_up_steps, st.max_lag_s * 1e3,
+      st.mocap_frames_published, st.uplink_bytes, st.downlink_bytes, st.downlink_bytes_dropped,
+      protocol::vehicle_state_name(shim.state));
   return 0;
 }
 

@@ -93,6 +93,11 @@ std::string_view to_string(RxStatus status) noexcept;
 std::string_view to_string(SendStatus status) noexcept;
 std::string_view to_string(MessageType type) noexcept;
 
+// Names of the vehicle's shim states (HL_SHIM_*) and transition reasons (HL_REASON_*) as
+// TELEMETRY carries them, for logs, status and events: "UNKNOWN" / "unknown" for other codes.
+const char* vehicle_state_name(std::uint8_t state) noexcept;
+const char* vehicle_reason_name(std::uint8_t reason) noexcept;
+
 // Messages are the C structs (one definition of each layout).
 using Command = hl_command;
 using Heartbeat = hl_heartbeat;
