@@ -13,13 +13,15 @@ if(TARGET test_hoverlinkd_cli)
   add_dependencies(test_hoverlinkd_cli hoverlinkd hoverlink)
 endif()
 # Loopback flights against the simulator (real UDP, pty, shim) in real time: RUN_SERIAL (one at
-# a time, nothing else beside them: they are timing-sensitive).
+# a time, no other test beside them: they are timing-sensitive). Label realtime (its only label:
+# gtest_discover_tests takes one): scripts/test runs them in the sanitizer build apart from the
+# rest, with the fuzzers at nice 19 beside them.
 if(TARGET hoverlink-sim AND HOVERLINK_TESTS)
   hoverlink_add_test(test_loopback SOURCES test_loopback.cpp
     LIBS hoverlink_app hoverlink_shim_host_hal
     DEFINITIONS HOVERLINKD_PATH="$<TARGET_FILE:hoverlinkd>"
       HOVERLINK_SIM_PATH="$<TARGET_FILE:hoverlink-sim>"
-    LABELS integration TIMEOUT 120 RUN_SERIAL)
+    LABELS realtime TIMEOUT 120 RUN_SERIAL)
   add_dependencies(test_loopback hoverlinkd hoverlink-sim)
 endif()
 
