@@ -18,10 +18,11 @@ constexpr int kMaxIncludeDepth = 16;
 // files that each include the next many times (a diamond, no cycle) are read exponentially often.
 constexpr int kMaxIncludedFiles = 64;
 
-std::string display(const fs::path& p) { return p.lexically_normal().string(); }
+std::string display(const fs::path& p) {
+  return p.lexically_normal().string();
+}
 
-nlohmann::json load_with_includes(const fs::path& path, std::vector<fs::path>& chain,
-                                  int& loaded) {
+nlohmann::json load_with_includes(const fs::path& path, std::vector<fs::path>& chain, int& loaded) {
   nlohmann::json document = ConfigReader::load_file(path.string());
   if (!document.is_object()) {
     throw ConfigError("", "the top level of '" + display(path) + "' must be a JSON object");
@@ -33,16 +34,16 @@ nlohmann::json load_with_includes(const fs::path& path, std::vector<fs::path>& c
   const nlohmann::json includes = *it;
   document.erase("include");
   if (!includes.is_array()) {
-    throw ConfigError("/include", "in '" + display(path) +
-                                      "': expected an array of file names, found " +
-                                      includes.dump());
+    throw ConfigError(
+        "/include",
+        "in '" + display(path) + "': expected an array of file names, found " + includes.dump());
   }
   nlohmann::json merged = nlohmann::json::object();
   for (std::size_t i = 0; i < includes.size(); ++i) {
     const std::string where = "/include/" + std::to_string(i);
     if (!includes[i].is_string() || includes[i].get<std::string>().empty()) {
-      throw ConfigError(where, "in '" + display(path) + "': expected a file name, found " +
-                                   includes[i].dump());
+      throw ConfigError(
+          where, "in '" + display(path) + "': expected a file name, found " + includes[i].dump());
     }
     fs::path target = includes[i].get<std::string>();
     if (target.is_relative()) {
@@ -170,7 +171,8 @@ DaemonConfig parse_daemon_config(const nlohmann::json& document) {
     if (r.prefix.empty() || r.prefix.find('/') != std::string::npos) {
       throw section.error_at("prefix", "must be a non-empty file name prefix without '/'");
     }
-    r.flush_interval_s = section.number_or("flush_interval_s", r.flush_interval_s, {0.05, 10.0, "s"});
+    r.flush_interval_s =
+        section.number_or("flush_interval_s", r.flush_interval_s, {0.05, 10.0, "s"});
     section.finish();
   }
   {

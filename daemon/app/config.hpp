@@ -18,8 +18,8 @@
 
 #include <string>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/common.h>
+#include <nlohmann/json.hpp>
 
 #include "ground/flight_config.hpp"
 #include "link/link_config.hpp"
@@ -34,8 +34,8 @@ struct OperatorConfig {
 struct RecorderConfig {
   bool enabled = true;
   std::string directory = "flights";
-  std::string prefix = "flight";   // file names: <prefix>-<UTC start time>.csv / .json
-  double flush_interval_s = 1.0;   // a crash loses at most this much of the log
+  std::string prefix = "flight";  // file names: <prefix>-<UTC start time>.csv / .json
+  double flush_interval_s = 1.0;  // a crash loses at most this much of the log
 };
 
 enum class StatusLineMode { automatic, on, off };

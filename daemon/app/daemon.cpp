@@ -27,15 +27,20 @@ constexpr auto kTickPeriod = 10ms;
 // report DISARMED (the ARM flag is already dropped) before exiting.
 constexpr double kDisarmConfirmS = 1.0;
 
-nlohmann::json ok(const std::string& message) { return {{"ok", true}, {"message", message}}; }
-nlohmann::json refused(const std::string& why) { return {{"ok", false}, {"error", why}}; }
+nlohmann::json ok(const std::string& message) {
+  return {{"ok", true}, {"message", message}};
+}
+nlohmann::json refused(const std::string& why) {
+  return {{"ok", false}, {"error", why}};
+}
 
 nlohmann::json from_result(const ground::OperatorResult& r) {
   return r.ok ? ok(r.message) : refused(r.message);
 }
 
 bool is_warning_event(const std::string& event) {
-  for (const char* word : {"lost", "failsafe", "refused", "fence", "KILL", "did not", "disarmed itself"}) {
+  for (const char* word :
+       {"lost", "failsafe", "refused", "fence", "KILL", "did not", "disarmed itself"}) {
     if (event.find(word) != std::string::npos) {
       return true;
     }
@@ -68,8 +73,9 @@ Daemon::Daemon(boost::asio::io_context& io, DaemonConfig config, DaemonOptions o
       options_(std::move(options)),
       start_(Clock::now()),
       core_(config_.flight),
-      link_(config_.link.ground,
-            options_.nonce_source ? options_.nonce_source : std::function<std::uint32_t()>(system_random_u32)),
+      link_(config_.link.ground, options_.nonce_source
+                                     ? options_.nonce_source
+                                     : std::function<std::uint32_t()>(system_random_u32)),
       serial_(io, config_.link.serial,
               {[this](std::span<const std::uint8_t> bytes, Clock::time_point at) {
                  link_.on_bytes(bytes, to_seconds(at), sink_);
@@ -97,8 +103,7 @@ bool Daemon::write_frame(std::span<const std::uint8_t> frame) {
   const auto result = serial_.write_frame(frame);
   if (on_command_written && step_sample_ != nullptr) {
     if (result == link::WriteResult::written) {
-      on_command_written(
-          {step_sample_->frame_number, step_sample_->received, Clock::now(), frame});
+      on_command_written({step_sample_->frame_number, step_sample_->received, Clock::now(), frame});
     }
     step_sample_ = nullptr;  // only the step's first frame, its COMMAND
   }
@@ -123,8 +128,9 @@ void Daemon::warn_limited(natnet::RateLimit& limit, const std::string& text) {
 void Daemon::start() {
   const double now = now_s();
   if (config_.link.ground.insecure) {
-    spdlog::warn("link authentication is OFF (link.auth = \"insecure-no-key\"): anyone in radio "
-                 "range can command the vehicle");
+    spdlog::warn(
+        "link authentication is OFF (link.auth = \"insecure-no-key\"): anyone in radio "
+        "range can command the vehicle");
   }
   // The operator socket's directory (the systemd unit's RuntimeDirectory makes it; a developer
   // running by hand may not have it).
@@ -135,8 +141,8 @@ void Daemon::start() {
     if (!parent.empty() && !fs::exists(parent, ec)) {
       fs::create_directories(parent, ec);
       if (!ec) {
-        fs::permissions(parent, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec,
-                        ec);
+        fs::permissions(parent,
+                        fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec, ec);
       }
     }
   }
@@ -165,9 +171,8 @@ void Daemon::start() {
 
   mocap_ = std::make_unique<natnet::Client>(
       io_, config_.mocap, [this](const natnet::RigidBodySample& s) { on_sample(s); });
-  mocap_->set_state_handler([](natnet::Client::State state) {
-    spdlog::info("mocap: {}", natnet::to_string(state));
-  });
+  mocap_->set_state_handler(
+      [](natnet::Client::State state) { spdlog::info("mocap: {}", natnet::to_string(state)); });
   mocap_->start();
 
   if (options_.handle_signals) {
@@ -175,12 +180,12 @@ void Daemon::start() {
     wait_signal();
   }
 
-  spdlog::info("hoverlinkd {} started: controller {}, period {} s, serial {} at {} baud, mocap "
-               "{} ({})",
-               kVersion, control::to_string(config_.flight.control.controller),
-               config_.flight.control.period_s, config_.link.serial.device,
-               config_.link.serial.baud, config_.mocap.server_address,
-               config_.mocap.multicast ? "multicast" : "unicast");
+  spdlog::info(
+      "hoverlinkd {} started: controller {}, period {} s, serial {} at {} baud, mocap "
+      "{} ({})",
+      kVersion, control::to_string(config_.flight.control.controller),
+      config_.flight.control.period_s, config_.link.serial.device, config_.link.serial.baud,
+      config_.mocap.server_address, config_.mocap.multicast ? "multicast" : "unicast");
   use_window_start_s_ = now;
   last_flush_s_ = now;
   next_tick_ = Clock::now() + kTickPeriod;
@@ -243,9 +248,9 @@ void Daemon::run_step(double now) {
   if (result.command) {
     written = link_.send_command(*result.command, now, sink_);
     if (!written && health.in_session) {
-      warn_limited(write_warning_,
-                   fmt::format("COMMAND not written: serial port {} is {}", config_.link.serial.device,
-                               serial_.is_open() ? "not taking bytes" : "closed"));
+      warn_limited(write_warning_, fmt::format("COMMAND not written: serial port {} is {}",
+                                               config_.link.serial.device,
+                                               serial_.is_open() ? "not taking bytes" : "closed"));
     }
   }
   ++steps_;
@@ -301,22 +306,22 @@ void Daemon::check_warnings(double now, const link::LinkHealth& health) {
   if (!mocap.initialised || mocap.sample_age_s > timeout) {
     // Throttled from the first: mocap is expected within the first second of a start.
     if (now > 1.0) {
-      warn_limited(mocap_warning_,
-                   mocap.initialised
-                       ? fmt::format("no fresh mocap: last valid sample {:.1f} s ago (mocap {}, {} "
-                                     "samples received)",
-                                     mocap.sample_age_s, natnet::to_string(mocap_->state()),
-                                     mocap_samples_)
-                       : fmt::format("no valid mocap sample yet (mocap {}, {} samples received; "
-                                     "is Motive streaming rigid body \"{}\"?)",
-                                     natnet::to_string(mocap_->state()), mocap_samples_,
-                                     config_.mocap.rigid_body_name));
+      warn_limited(
+          mocap_warning_,
+          mocap.initialised
+              ? fmt::format("no fresh mocap: last valid sample {:.1f} s ago (mocap {}, {} "
+                            "samples received)",
+                            mocap.sample_age_s, natnet::to_string(mocap_->state()), mocap_samples_)
+              : fmt::format("no valid mocap sample yet (mocap {}, {} samples received; "
+                            "is Motive streaming rigid body \"{}\"?)",
+                            natnet::to_string(mocap_->state()), mocap_samples_,
+                            config_.mocap.rigid_body_name));
     }
   }
   if (!health.alive && now > 2.0) {
     warn_limited(link_warning_,
-                 !serial_.is_open()
-                     ? fmt::format("no link: serial port {} is not open", config_.link.serial.device)
+                 !serial_.is_open() ? fmt::format("no link: serial port {} is not open",
+                                                  config_.link.serial.device)
                  : !health.in_session
                      ? std::string("no link: no session with the vehicle (nothing valid heard; is "
                                    "it powered, the baud right, the key the same?)")
@@ -390,9 +395,10 @@ void Daemon::on_signal(const std::string& name) {
     return;
   }
   if (shutting_down_) {
-    spdlog::error("{} again: exiting at once in mode {}; if the vehicle is in the air its "
-                  "failsafe takes over (it levels and descends after {} s without commands)",
-                  name, ground::to_string(core_.mode()), config_.flight.onboard.link_timeout_s);
+    spdlog::error(
+        "{} again: exiting at once in mode {}; if the vehicle is in the air its "
+        "failsafe takes over (it levels and descends after {} s without commands)",
+        name, ground::to_string(core_.mode()), config_.flight.onboard.link_timeout_s);
     finish(1, name + " twice: exited at once");
     return;
   }
@@ -436,9 +442,10 @@ void Daemon::check_shutdown(double now) {
     return;
   }
   if (now - shutdown_at_s_ > config_.flight.safety.shutdown_timeout_s) {
-    spdlog::error("the vehicle did not land within safety.shutdown_timeout_s = {} s (mode {}); "
-                  "exiting: the vehicle's failsafe takes over",
-                  config_.flight.safety.shutdown_timeout_s, ground::to_string(core_.mode()));
+    spdlog::error(
+        "the vehicle did not land within safety.shutdown_timeout_s = {} s (mode {}); "
+        "exiting: the vehicle's failsafe takes over",
+        config_.flight.safety.shutdown_timeout_s, ground::to_string(core_.mode()));
     finish(1, "shutdown timed out in mode " + std::string(ground::to_string(core_.mode())));
   }
 }
@@ -449,46 +456,47 @@ nlohmann::json Daemon::summary(double now) {
   const double capacity = config_.link.serial.baud / link::kBitsPerByte8N1;
   const double elapsed = std::max(now, 1e-9);
   const auto mocap = core_.estimator().health(now);
-  return {
-      {"duration_s", now},
-      {"end_reason", end_reason_},
-      {"exit_code", exit_code_},
-      {"steps", steps_},
-      {"state_age_ms", state_age_.json_ms()},
-      {"rtt_ms",
-       {{"samples", health.rtt.samples},
-        {"mean", health.rtt.mean_s * 1e3},
-        {"min", health.rtt.min_s * 1e3},
-        {"max", health.rtt.max_s * 1e3}}},
-      {"link",
-       {{"sessions", health.sessions},
-        {"commands_sent", health.commands_sent},
-        {"heartbeats_sent", health.heartbeats_sent},
-        {"params_sent", health.params_sent},
-        {"telemetry_received", health.telemetry_received},
-        {"uplink_loss", health.uplink_loss},
-        {"downlink_loss", health.downlink_loss},
-        {"crc_failures", health.ground_rx.crc_failures},
-        {"auth_failures", health.ground_rx.auth_failures},
-        {"vehicle_crc_failures", health.vehicle_rx.crc_failures},
-        {"vehicle_auth_failures", health.vehicle_rx.auth_failures},
-        {"bytes_out", stats.bytes_out},
-        {"bytes_in", stats.bytes_in},
-        {"uplink_use", static_cast<double>(stats.bytes_out) / elapsed / capacity},
-        {"downlink_use", static_cast<double>(stats.bytes_in) / elapsed / capacity},
-        {"port_opens", stats.opens},
-        {"port_losses", stats.losses},
-        {"short_writes", stats.short_writes},
-        {"frames_refused", stats.frames_refused}}},
-      {"mocap",
-       {{"samples", mocap_samples_},
-        {"accepted", mocap.accepted},
-        {"rejected", mocap.rejected_total()},
-        {"parse_errors", mocap_ ? mocap_->counters().parse_errors_total() : 0},
-        {"frame_gaps", mocap_ ? mocap_->counters().frame_gaps : 0}}}};
+  return {{"duration_s", now},
+          {"end_reason", end_reason_},
+          {"exit_code", exit_code_},
+          {"steps", steps_},
+          {"state_age_ms", state_age_.json_ms()},
+          {"rtt_ms",
+           {{"samples", health.rtt.samples},
+            {"mean", health.rtt.mean_s * 1e3},
+            {"min", health.rtt.min_s * 1e3},
+            {"max", health.rtt.max_s * 1e3}}},
+          {"link",
+           {{"sessions", health.sessions},
+            {"commands_sent", health.commands_sent},
+            {"heartbeats_sent", health.heartbeats_sent},
+            {"params_sent", health.params_sent},
+            {"telemetry_received", health.telemetry_received},
+            {"uplink_loss", health.uplink_loss},
+            {"downlink_loss", health.downlink_loss},
+            {"crc_failures", health.ground_rx.crc_failures},
+            {"auth_failures", health.ground_rx.auth_failures},
+            {"vehicle_crc_failures", health.vehicle_rx.crc_failures},
+            {"vehicle_auth_failures", health.vehicle_rx.auth_failures},
+            {"bytes_out", stats.bytes_out},
+            {"bytes_in", stats.bytes_in},
+            {"uplink_use", static_cast<double>(stats.bytes_out) / elapsed / capacity},
+            {"downlink_use", static_cast<double>(stats.bytes_in) / elapsed / capacity},
+            {"port_opens", stats.opens},
+            {"port_losses", stats.losses},
+            {"short_writes", stats.short_writes},
+            {"frames_refused", stats.frames_refused}}},
+          {"mocap",
+           {{"samples", mocap_samples_},
+            {"accepted", mocap.accepted},
+            {"rejected", mocap.rejected_total()},
+            {"parse_errors", mocap_ ? mocap_->counters().parse_errors_total() : 0},
+            {"frame_gaps", mocap_ ? mocap_->counters().frame_gaps : 0}}}};
 }
 
-void Daemon::spdlog_error(const std::string& text) { spdlog::error("{}", text); }
+void Daemon::spdlog_error(const std::string& text) {
+  spdlog::error("{}", text);
+}
 
 void Daemon::finish(int code, const std::string& why) {
   if (finished_) {
@@ -536,8 +544,9 @@ nlohmann::json Daemon::kill(double now) {
     return ok("KILL sent: motors off (disarm to clear)");
   }
   spdlog::warn("operator: KILL latched but not written now (no session or port closed)");
-  return ok("KILL latched, but not written now (no link session or the port is closed): every "
-            "frame carries it once the link is back; disarm to clear");
+  return ok(
+      "KILL latched, but not written now (no link session or the port is closed): every "
+      "frame carries it once the link is back; disarm to clear");
 }
 
 nlohmann::json Daemon::handle_operator(const nlohmann::json& request) {

@@ -42,11 +42,11 @@
 namespace hoverlink::app {
 
 struct DaemonOptions {
-  std::string config_path;          // recorded in the sidecar
-  nlohmann::json config_document;   // the merged config, recorded in the sidecar
+  std::string config_path;         // recorded in the sidecar
+  nlohmann::json config_document;  // the merged config, recorded in the sidecar
   nlohmann::json extra_sidecar = nlohmann::json::object();  // more keys for the sidecar
-  bool handle_signals = true;       // SIGINT/SIGTERM (off in in-process tests)
-  std::shared_ptr<StatusLine> status_line;  // null: none
+  bool handle_signals = true;                   // SIGINT/SIGTERM (off in in-process tests)
+  std::shared_ptr<StatusLine> status_line;      // null: none
   std::function<std::uint32_t()> nonce_source;  // null: getrandom(2)
 };
 

@@ -13,9 +13,9 @@
 #include <memory>
 #include <optional>
 
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
-#include <spdlog/spdlog.h>
 
 #include "app/config.hpp"
 #include "app/console.hpp"
@@ -37,8 +37,8 @@ using namespace hoverlink;
 using namespace hoverlink::app;
 
 struct CommonOptions {
-  std::string log_level;       // overrides logging.level
-  std::string status_line;     // overrides logging.status_line
+  std::string log_level;    // overrides logging.level
+  std::string status_line;  // overrides logging.status_line
 };
 
 std::shared_ptr<StatusLine> make_status_line(const DaemonConfig& config,
@@ -46,8 +46,8 @@ std::shared_ptr<StatusLine> make_status_line(const DaemonConfig& config,
   StatusLineMode mode = config.logging.status_line;
   if (common.status_line == "on") mode = StatusLineMode::on;
   if (common.status_line == "off") mode = StatusLineMode::off;
-  const bool enabled = mode == StatusLineMode::on ||
-                       (mode == StatusLineMode::automatic && stdout_is_terminal());
+  const bool enabled =
+      mode == StatusLineMode::on || (mode == StatusLineMode::automatic && stdout_is_terminal());
   return std::make_shared<StatusLine>(enabled);
 }
 
@@ -85,9 +85,8 @@ std::string default_loopback_config() {
       return path;
     }
   }
-  throw std::runtime_error(std::string("no loopback config found in ") + kSourceConfigDir +
-                           " or " + kInstallConfigDir +
-                           "; give one with --config");
+  throw std::runtime_error(std::string("no loopback config found in ") + kSourceConfigDir + " or " +
+                           kInstallConfigDir + "; give one with --config");
 }
 
 // The scenario's ground-side sections apply to the daemon (the simulator applies its "sim"
@@ -285,8 +284,9 @@ int command_check_config(const std::string& config_path, bool print) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"hoverlinkd: the hoverlink ground-station daemon (OptiTrack NatNet in, OIC "
-               "control, authenticated serial link to the quadrotor)"};
+  CLI::App app{
+      "hoverlinkd: the hoverlink ground-station daemon (OptiTrack NatNet in, OIC "
+      "control, authenticated serial link to the quadrotor)"};
   app.set_version_flag("--version", std::string(kVersion));
   app.require_subcommand(1);
   CommonOptions common;
@@ -300,8 +300,7 @@ int main(int argc, char** argv) {
 
   std::string run_config;
   auto* run = app.add_subcommand("run", "run the daemon (the lab: Motive and the serial port)");
-  run->add_option("--config", run_config, "config file, e.g. /etc/hoverlink/lab.json")
-      ->required();
+  run->add_option("--config", run_config, "config file, e.g. /etc/hoverlink/lab.json")->required();
   add_common(run);
 
   std::string loop_config, scenario, sim_program;
@@ -311,8 +310,9 @@ int main(int argc, char** argv) {
       "loopback", "start `hoverlink-sim loopback` and run the daemon on it (config/loopback.json)");
   loop->add_option("--config", loop_config, "config file (default: config/loopback.json)");
   loop->add_option("--scenario", scenario, "scenario file for the simulator");
-  loop->add_option("--sim", sim_program,
-                   "simulator program (default: $HOVERLINK_SIM, or hoverlink-sim beside hoverlinkd)");
+  loop->add_option(
+      "--sim", sim_program,
+      "simulator program (default: $HOVERLINK_SIM, or hoverlink-sim beside hoverlinkd)");
   loop->add_option("--ready-timeout", ready_timeout_s, "seconds to wait for the ready line")
       ->check(CLI::Range(0.1, 600.0));
   loop->add_option("sim-args", sim_args, "more arguments for the simulator (after --)");
@@ -320,7 +320,8 @@ int main(int argc, char** argv) {
 
   std::string gains_config;
   bool gains_json_output = false;
-  auto* gains = app.add_subcommand("gains", "print the controller design (A, B, Q, R, K, P, poles)");
+  auto* gains =
+      app.add_subcommand("gains", "print the controller design (A, B, Q, R, K, P, poles)");
   gains->add_option("--config", gains_config, "config file (its vehicle and control sections)")
       ->required();
   gains->add_flag("--json", gains_json_output, "JSON instead of text");

@@ -35,7 +35,8 @@ void write_new_key_file(const std::string& path) {
   if (fd < 0) {
     const int error = errno;
     if (error == EEXIST) {
-      throw std::runtime_error(path + " exists; not overwritten (a vehicle may hold that key). "
+      throw std::runtime_error(path +
+                               " exists; not overwritten (a vehicle may hold that key). "
                                "Remove it first if you really mean to replace the key.");
     }
     throw std::runtime_error("cannot create " + path + ": " + std::strerror(error));

@@ -81,11 +81,11 @@ std::string format_status(const nlohmann::json& s) {
                      number_at(s, P("/command/thrust_n")), number_at(s, P("/command/tau_phi_rps2")),
                      number_at(s, P("/command/tau_theta_rps2")),
                      integer_at<std::uint8_t>(s, P("/command/flags")));
-  out += fmt::format(
-      "mocap       {} ({}), {:.0f} Hz, sample age {:.1f} ms, rejected {}\n",
-      bool_at(s, P("/mocap/valid")) ? "valid" : "NOT VALID", string_at(s, P("/mocap/client/state")),
-      number_at(s, P("/mocap/rate_hz")), number_at(s, P("/mocap/sample_age_s"), -1) * 1e3,
-      integer_at<long long>(s, P("/mocap/rejected")));
+  out += fmt::format("mocap       {} ({}), {:.0f} Hz, sample age {:.1f} ms, rejected {}\n",
+                     bool_at(s, P("/mocap/valid")) ? "valid" : "NOT VALID",
+                     string_at(s, P("/mocap/client/state")), number_at(s, P("/mocap/rate_hz")),
+                     number_at(s, P("/mocap/sample_age_s"), -1) * 1e3,
+                     integer_at<long long>(s, P("/mocap/rejected")));
   const bool alive = bool_at(s, P("/link/alive"));
   out += fmt::format(
       "link        {}, auth {}, rtt {:.1f} ms (mean {:.1f}), loss up {:.1f}% down {:.1f}%, use up "
@@ -106,13 +106,12 @@ std::string format_status(const nlohmann::json& s) {
   } else {
     out += "vehicle     not heard from\n";
   }
-  out += fmt::format("daemon      up {:.0f} s, state age at step p50 {:.1f} ms p95 {:.1f} ms, "
-                     "log {} ({} rows)\n",
-                     number_at(s, P("/daemon/uptime_s")),
-                     number_at(s, P("/daemon/state_age_ms/p50_ms")),
-                     number_at(s, P("/daemon/state_age_ms/p95_ms")),
-                     string_at(s, P("/daemon/log"), "-"),
-                     integer_at<long long>(s, P("/daemon/log_rows")));
+  out += fmt::format(
+      "daemon      up {:.0f} s, state age at step p50 {:.1f} ms p95 {:.1f} ms, "
+      "log {} ({} rows)\n",
+      number_at(s, P("/daemon/uptime_s")), number_at(s, P("/daemon/state_age_ms/p50_ms")),
+      number_at(s, P("/daemon/state_age_ms/p95_ms")), string_at(s, P("/daemon/log"), "-"),
+      integer_at<long long>(s, P("/daemon/log_rows")));
   return out;
 }
 

@@ -5,11 +5,11 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include <spdlog/spdlog.h>
 #include <boost/asio/connect.hpp>
 #include <boost/asio/read_until.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
-#include <spdlog/spdlog.h>
 
 namespace hoverlink::app {
 
@@ -19,7 +19,9 @@ namespace {
 // rw for owner and group (the lab's operators), nothing for others.
 constexpr mode_t kSocketMode = 0660;
 
-nlohmann::json refusal(const std::string& why) { return {{"ok", false}, {"error", why}}; }
+nlohmann::json refusal(const std::string& why) {
+  return {{"ok", false}, {"error", why}};
+}
 
 // One JSON line. An error message may quote bytes of the request that are not UTF-8 (nlohmann's
 // parse errors do): replaced, as dump() would otherwise throw.
@@ -62,30 +64,28 @@ class OperatorServer::Session : public std::enable_shared_from_this<Session> {
       return;
     }
     // n includes the '\n'.
-    const std::string line(boost::asio::buffers_begin(input_.data()),
-                           boost::asio::buffers_begin(input_.data()) +
-                               static_cast<std::ptrdiff_t>(n - 1));
+    const std::string line(
+        boost::asio::buffers_begin(input_.data()),
+        boost::asio::buffers_begin(input_.data()) + static_cast<std::ptrdiff_t>(n - 1));
     input_.consume(n);
     auto reply =
         std::make_shared<std::string>(answer_request_line(line, server_.handler_, server_.stats_));
-    boost::asio::async_write(socket_, boost::asio::buffer(*reply),
-                             [self = shared_from_this(), reply](const boost::system::error_code& e,
-                                                                std::size_t) {
-                               if (e) {
-                                 self->finish();
-                               } else {
-                                 self->read();
-                               }
-                             });
+    boost::asio::async_write(
+        socket_, boost::asio::buffer(*reply),
+        [self = shared_from_this(), reply](const boost::system::error_code& e, std::size_t) {
+          if (e) {
+            self->finish();
+          } else {
+            self->read();
+          }
+        });
   }
 
   void write_and_close(std::string line) {
     auto reply = std::make_shared<std::string>(std::move(line));
-    boost::asio::async_write(
-        socket_, boost::asio::buffer(*reply),
-        [self = shared_from_this(), reply](const boost::system::error_code&, std::size_t) {
-          self->finish();
-        });
+    boost::asio::async_write(socket_, boost::asio::buffer(*reply),
+                             [self = shared_from_this(), reply](const boost::system::error_code&,
+                                                                std::size_t) { self->finish(); });
   }
 
   void finish() {
@@ -102,7 +102,9 @@ OperatorServer::OperatorServer(boost::asio::io_context& io, std::string socket_p
                                Handler handler)
     : path_(std::move(socket_path)), handler_(std::move(handler)), acceptor_(io) {}
 
-OperatorServer::~OperatorServer() { stop(); }
+OperatorServer::~OperatorServer() {
+  stop();
+}
 
 void OperatorServer::start() {
   namespace fs = std::filesystem;
@@ -156,24 +158,24 @@ void OperatorServer::stop() {
 }
 
 void OperatorServer::accept() {
-  acceptor_.async_accept([this](const boost::system::error_code& ec,
-                                stream_protocol::socket socket) {
-    if (ec) {
-      return;  // closed by stop()
-    }
-    if (sessions_.size() >= kMaxClients) {
-      ++stats_.refused_clients;
-      boost::system::error_code ignored;
-      const std::string busy = reply_line(refusal("too many operator clients"));
-      boost::asio::write(socket, boost::asio::buffer(busy), ignored);
-    } else {
-      ++stats_.connections;
-      auto session = std::make_shared<Session>(*this, std::move(socket));
-      sessions_.push_back(session);
-      session->start();
-    }
-    accept();
-  });
+  acceptor_.async_accept(
+      [this](const boost::system::error_code& ec, stream_protocol::socket socket) {
+        if (ec) {
+          return;  // closed by stop()
+        }
+        if (sessions_.size() >= kMaxClients) {
+          ++stats_.refused_clients;
+          boost::system::error_code ignored;
+          const std::string busy = reply_line(refusal("too many operator clients"));
+          boost::asio::write(socket, boost::asio::buffer(busy), ignored);
+        } else {
+          ++stats_.connections;
+          auto session = std::make_shared<Session>(*this, std::move(socket));
+          sessions_.push_back(session);
+          session->start();
+        }
+        accept();
+      });
 }
 
 std::string answer_request_line(std::string_view line, const OperatorHandler& handler,
@@ -234,8 +236,8 @@ nlohmann::json operator_request(const std::string& socket_path, const nlohmann::
     boost::asio::read_until(socket, input, '\n', ec);
   }
   if (ec) {
-    throw std::runtime_error("the daemon at " + socket_path + " closed the connection: " +
-                             ec.message());
+    throw std::runtime_error("the daemon at " + socket_path +
+                             " closed the connection: " + ec.message());
   }
   std::istream stream(&input);
   std::string reply;

@@ -25,8 +25,8 @@ namespace hoverlink::app {
 struct OperatorServerStats {
   std::uint64_t connections = 0;
   std::uint64_t requests = 0;
-  std::uint64_t bad_requests = 0;   // not JSON, not an object, or no "cmd"
-  std::uint64_t oversize_lines = 0; // longer than kMaxLineBytes: the client is dropped
+  std::uint64_t bad_requests = 0;    // not JSON, not an object, or no "cmd"
+  std::uint64_t oversize_lines = 0;  // longer than kMaxLineBytes: the client is dropped
   std::uint64_t refused_clients = 0;
 };
 
@@ -47,8 +47,7 @@ using OperatorHandler = std::function<nlohmann::json(const nlohmann::json& reque
 //    or an answer that is not an object, becomes an "internal error" refusal).
 // Never throws. Bytes that are not UTF-8 and that an error message quotes from the request are
 // replaced (U+FFFD), so that the reply is always valid JSON.
-[[nodiscard]] std::string answer_request_line(std::string_view line,
-                                              const OperatorHandler& handler,
+[[nodiscard]] std::string answer_request_line(std::string_view line, const OperatorHandler& handler,
                                               OperatorServerStats& stats);
 
 class OperatorServer {

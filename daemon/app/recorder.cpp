@@ -35,8 +35,12 @@ void point_latest(const fs::path& directory, const std::string& name, const fs::
 
 }  // namespace
 
-std::string Recorder::utc_stamp_compact() { return utc_format("%Y%m%dT%H%M%SZ"); }
-std::string Recorder::utc_stamp_iso() { return utc_format("%Y-%m-%dT%H:%M:%SZ"); }
+std::string Recorder::utc_stamp_compact() {
+  return utc_format("%Y%m%dT%H%M%SZ");
+}
+std::string Recorder::utc_stamp_iso() {
+  return utc_format("%Y-%m-%dT%H:%M:%SZ");
+}
 
 Recorder::Recorder(const RecorderConfig& config, const std::vector<std::string>& columns,
                    nlohmann::json sidecar) {

@@ -17,8 +17,8 @@
 #include <system_error>
 #include <thread>
 
-#include <boost/asio/read_until.hpp>
 #include <spdlog/spdlog.h>
+#include <boost/asio/read_until.hpp>
 
 namespace hoverlink::app {
 namespace {
@@ -150,8 +150,8 @@ SimReady SimProcess::start(std::chrono::milliseconds timeout) {
   ::close(pipe_fds[1]);
   pid_ = pid;
   stdout_fd_ = pipe_fds[0];
-  spdlog::info("simulator: started {} (pid {}), waiting up to {} ms for its ready line",
-               program_, pid_, timeout.count());
+  spdlog::info("simulator: started {} (pid {}), waiting up to {} ms for its ready line", program_,
+               pid_, timeout.count());
 
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   for (;;) {

@@ -27,8 +27,8 @@ namespace hoverlink::app {
 
 struct SimReady {
   std::string line;
-  std::string pty;           // the serial device the daemon opens
-  std::string natnet_host;   // Motive emulator's command address
+  std::string pty;          // the serial device the daemon opens
+  std::string natnet_host;  // Motive emulator's command address
   std::uint16_t natnet_port = 0;
 };
 

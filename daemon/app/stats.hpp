@@ -25,8 +25,8 @@ class DurationStats {
       return;
     }
     const double clamped = std::max(0.0, seconds);
-    const auto index = std::min(buckets_.size() - 1,
-                                static_cast<std::size_t>(clamped / resolution_s_));
+    const auto index =
+        std::min(buckets_.size() - 1, static_cast<std::size_t>(clamped / resolution_s_));
     ++buckets_[index];
     min_s_ = count_ == 0 ? seconds : std::min(min_s_, seconds);
     max_s_ = count_ == 0 ? seconds : std::max(max_s_, seconds);
@@ -36,7 +36,9 @@ class DurationStats {
   }
 
   [[nodiscard]] std::uint64_t count() const { return count_; }
-  [[nodiscard]] double mean_s() const { return count_ == 0 ? 0.0 : sum_s_ / static_cast<double>(count_); }
+  [[nodiscard]] double mean_s() const {
+    return count_ == 0 ? 0.0 : sum_s_ / static_cast<double>(count_);
+  }
   [[nodiscard]] double min_s() const { return min_s_; }
   [[nodiscard]] double max_s() const { return max_s_; }
   [[nodiscard]] double last_s() const { return last_s_; }

@@ -183,8 +183,8 @@ double ConfigReader::number_or(std::string_view key, double fallback, Range rang
   return has(key) ? number(key, range) : fallback;
 }
 
-std::int64_t ConfigReader::integer_or(std::string_view key, std::int64_t fallback,
-                                      std::int64_t min, std::int64_t max) {
+std::int64_t ConfigReader::integer_or(std::string_view key, std::int64_t fallback, std::int64_t min,
+                                      std::int64_t max) {
   return has(key) ? integer(key, min, max) : fallback;
 }
 
@@ -231,7 +231,9 @@ std::vector<ConfigReader> ConfigReader::children(std::string_view key) {
   return result;
 }
 
-const nlohmann::json& ConfigReader::raw(std::string_view key) { return require(key); }
+const nlohmann::json& ConfigReader::raw(std::string_view key) {
+  return require(key);
+}
 
 void ConfigReader::finish() const {
   for (const auto& [key, value] : object_->items()) {
@@ -240,8 +242,9 @@ void ConfigReader::finish() const {
       for (const auto& name : asked_) {
         allowed += (allowed.empty() ? "" : ", ") + name;
       }
-      throw error_at(key, "unknown key" + (allowed.empty() ? std::string(" (this object takes no keys)")
-                                                            : "; allowed here: " + allowed));
+      throw error_at(key,
+                     "unknown key" + (allowed.empty() ? std::string(" (this object takes no keys)")
+                                                      : "; allowed here: " + allowed));
     }
   }
 }

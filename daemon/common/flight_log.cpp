@@ -33,8 +33,8 @@ FlightLog::FlightLog(const std::string& csv_path, std::vector<std::string> colum
   }
   file_ = std::fopen(csv_path_.c_str(), "w");
   if (file_ == nullptr) {
-    throw std::runtime_error("cannot create flight log " + csv_path_ + ": " +
-                             std::strerror(errno) + " (check recorder.directory)");
+    throw std::runtime_error("cannot create flight log " + csv_path_ + ": " + std::strerror(errno) +
+                             " (check recorder.directory)");
   }
   std::string header;
   for (const auto& column : columns_) {
@@ -47,15 +47,17 @@ FlightLog::FlightLog(const std::string& csv_path, std::vector<std::string> colum
   std::fflush(file_);
 }
 
-FlightLog::~FlightLog() { close(); }
+FlightLog::~FlightLog() {
+  close();
+}
 
 void FlightLog::row(double time_s, std::span<const double> values) {
   if (file_ == nullptr) {
     return;
   }
   if (values.size() != columns_.size()) {
-    throw std::invalid_argument(fmt::format("flight log row has {} values for {} columns",
-                                            values.size(), columns_.size()));
+    throw std::invalid_argument(
+        fmt::format("flight log row has {} values for {} columns", values.size(), columns_.size()));
   }
   line_.clear();
   for (std::size_t i = 0; i < values.size(); ++i) {

@@ -70,10 +70,9 @@ double hover_pwm_us(const VehicleParams& params) {
   const ThrustCurve curve = thrust_curve(params);
   const double per_motor = params.weight_N() / 4.0;
   if (per_motor < curve.min_thrust_N() || per_motor > curve.max_thrust_N()) {
-    throw std::domain_error("hover thrust " + std::to_string(per_motor) +
-                            " N per motor is outside the thrust curve [" +
-                            std::to_string(curve.min_thrust_N()) + ", " +
-                            std::to_string(curve.max_thrust_N()) + "] N");
+    throw std::domain_error(
+        "hover thrust " + std::to_string(per_motor) + " N per motor is outside the thrust curve [" +
+        std::to_string(curve.min_thrust_N()) + ", " + std::to_string(curve.max_thrust_N()) + "] N");
   }
   return pwm_from_duty(params.motor, curve.duty(per_motor));
 }
@@ -140,8 +139,7 @@ VehicleParams parse_vehicle_params(ConfigReader& v) {
   {
     auto r = v.child("rotor");
     p.rotor.thrust_coefficient_N_s2 = r.number("thrust_coefficient_N_s2", {1e-10, 1e-2, "N s^2"});
-    p.rotor.torque_coefficient_N_m_s2 =
-        r.number("torque_coefficient_N_m_s2", {0, 1e-3, "N m s^2"});
+    p.rotor.torque_coefficient_N_m_s2 = r.number("torque_coefficient_N_m_s2", {0, 1e-3, "N m s^2"});
     p.rotor.inertia_kg_m2 = r.number("inertia_kg_m2", {0, 1e-2, "kg m^2"});
     p.rotor.radius_m = r.number("radius_m", {0.01, 1, "m"});
     p.rotor.height_m = r.number_or("height_m", 0.0, {-0.5, 0.5, "m"});

@@ -24,7 +24,8 @@ struct VehicleParams {
   double gravity_m_s2 = 0;
 
   // Inertia tensor about the centre of gravity in the body frame (FLU). The off-diagonal entries
-  // are the tensor elements J_xy = -integral(x y dm) etc. (not the "products of inertia" +integral).
+  // are the tensor elements J_xy = -integral(x y dm) etc. (not the "products of inertia"
+  // +integral).
   struct Inertia {
     double xx = 0, yy = 0, zz = 0;
     double xy = 0, xz = 0, yz = 0;
@@ -37,8 +38,8 @@ struct VehicleParams {
     double thrust_coefficient_N_s2 = 0;    // k_f: T = k_f w^2 (w in rad/s)
     double torque_coefficient_N_m_s2 = 0;  // k_m: Q = k_m w^2
     double inertia_kg_m2 = 0;              // J_r: rotor + gear + reflected motor, about the shaft
-    double radius_m = 0;                   // propeller radius (ground effect, momentum-theory power)
-    double height_m = 0;                   // rotor plane above the centre of gravity (body z)
+    double radius_m = 0;  // propeller radius (ground effect, momentum-theory power)
+    double height_m = 0;  // rotor plane above the centre of gravity (body z)
   } rotor;
 
   // PWM -> steady rotor speed: w_ss = speed_per_unit * d + speed_offset,

@@ -100,8 +100,8 @@ ControlConfig parse_control_config(ConfigReader& section) {
     SubsystemWeights defaults = default_weights(s, c.form);
     auto w = weights.child_or_empty(to_string(s));
     SubsystemWeights& out = c.weights[static_cast<std::size_t>(s)];
-    out.q = w.numbers_or("q", defaults.q, static_cast<std::size_t>(state_count(s, c.form)),
-                         {0.0, 1e9});
+    out.q =
+        w.numbers_or("q", defaults.q, static_cast<std::size_t>(state_count(s, c.form)), {0.0, 1e9});
     out.r = w.number_or("r", defaults.r, {1e-9, 1e9});
     w.finish();
   }
@@ -117,17 +117,17 @@ ControlConfig parse_control_config(ConfigReader& section) {
       limits.number_or("integral_limit_xy_mps2", l.integral_limit_xy_mps2, {0.0, 20.0, "m/s^2"});
   l.yaw_tau_limit_rps2 =
       limits.number_or("yaw_tau_limit_rps2", l.yaw_tau_limit_rps2, {0.0, 200.0, "rad/s^2"});
-  l.yaw_integral_limit_rps2 =
-      limits.number_or("yaw_integral_limit_rps2", l.yaw_integral_limit_rps2, {0.0, 200.0, "rad/s^2"});
+  l.yaw_integral_limit_rps2 = limits.number_or("yaw_integral_limit_rps2", l.yaw_integral_limit_rps2,
+                                               {0.0, 200.0, "rad/s^2"});
   l.conditional_integration =
       limits.boolean_or("conditional_integration", l.conditional_integration);
   limits.finish();
 
   auto pid = section.child_or_empty("pid");
-  c.pid.tuning = pid.choice_or("tuning", "match_oic_bandwidth", {"match_oic_bandwidth", "manual"}) ==
-                         "manual"
-                     ? PidTuningMode::manual
-                     : PidTuningMode::match_oic_bandwidth;
+  c.pid.tuning =
+      pid.choice_or("tuning", "match_oic_bandwidth", {"match_oic_bandwidth", "manual"}) == "manual"
+          ? PidTuningMode::manual
+          : PidTuningMode::match_oic_bandwidth;
   if (c.pid.tuning == PidTuningMode::manual) {
     auto gains = pid.child("gains");
     c.pid.gains.z = parse_gains(gains, "z");
@@ -137,8 +137,9 @@ ControlConfig parse_control_config(ConfigReader& section) {
     c.pid.gains.phi = parse_gains(gains, "phi");
     gains.finish();
   } else if (pid.has("gains")) {
-    throw pid.error_at("gains", "gains are only read with \"tuning\": \"manual\" (with "
-                                "\"match_oic_bandwidth\" they are computed from the OIC design)");
+    throw pid.error_at("gains",
+                       "gains are only read with \"tuning\": \"manual\" (with "
+                       "\"match_oic_bandwidth\" they are computed from the OIC design)");
   }
   pid.finish();
 
@@ -153,7 +154,8 @@ ControlConfig parse_control_config(ConfigReader& section) {
   r.max_accel_mps2 = reference.number_or("max_accel_mps2", r.max_accel_mps2, {0.05, 20.0, "m/s^2"});
   r.touchdown_margin_m =
       reference.number_or("touchdown_margin_m", r.touchdown_margin_m, {0.0, 0.5, "m"});
-  r.yaw_rad = reference.number_or("yaw_rad", r.yaw_rad, {-3.14159265358979, 3.14159265358979, "rad"});
+  r.yaw_rad =
+      reference.number_or("yaw_rad", r.yaw_rad, {-3.14159265358979, 3.14159265358979, "rad"});
   reference.finish();
 
   section.finish();

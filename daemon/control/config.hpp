@@ -26,14 +26,14 @@ struct SubsystemWeights {
 [[nodiscard]] SubsystemWeights default_weights(Subsystem s, Augmentation form);
 
 struct LimitsConfig {
-  double max_tilt_rad = 0.35;         // tilt used by the thrust linearization; PID angle refs
-  double tau_limit_rps2 = 40.0;       // |tau_phi|, |tau_theta| sent to the vehicle
-  double integral_limit_z_mps2 = 3.0;   // largest vertical acceleration the integrator may hold
-  double integral_limit_xy_mps2 = 2.5;  // largest horizontal acceleration (g tan(tilt)) held
-  double yaw_tau_limit_rps2 = 10.0;     // onboard yaw OIC: |tau_psi| (uploaded)
-  double yaw_integral_limit_rps2 = 2.0; // onboard yaw OIC: largest tau_psi the integrator holds
-  bool conditional_integration = true;  // anti-windup: hold an integrator that would push a
-                                        // saturated output further (false only for experiments)
+  double max_tilt_rad = 0.35;            // tilt used by the thrust linearization; PID angle refs
+  double tau_limit_rps2 = 40.0;          // |tau_phi|, |tau_theta| sent to the vehicle
+  double integral_limit_z_mps2 = 3.0;    // largest vertical acceleration the integrator may hold
+  double integral_limit_xy_mps2 = 2.5;   // largest horizontal acceleration (g tan(tilt)) held
+  double yaw_tau_limit_rps2 = 10.0;      // onboard yaw OIC: |tau_psi| (uploaded)
+  double yaw_integral_limit_rps2 = 2.0;  // onboard yaw OIC: largest tau_psi the integrator holds
+  bool conditional_integration = true;   // anti-windup: hold an integrator that would push a
+                                         // saturated output further (false only for experiments)
 };
 
 struct PidAxisGains {
@@ -61,21 +61,22 @@ struct PidConfig {
 };
 
 struct ReferenceConfig {
-  double hover_height_m = 0.3;       // world z of the hover (paper: 0.3 m)
-  double climb_rate_mps = 0.45;      // takeoff ramp (paper: "z_ref = 0.45 t", read as m/s)
-  double descent_rate_mps = 0.2;     // landing ramp
-  double horizontal_speed_mps = 0.5; // goto
-  double max_accel_mps2 = 1.0;       // every move starts and ends with this acceleration
-  double touchdown_margin_m = 0.05;  // the landing ramp ends this far below the takeoff height
-  double yaw_rad = 0.0;              // yaw reference (the paper: 0)
+  double hover_height_m = 0.3;        // world z of the hover (paper: 0.3 m)
+  double climb_rate_mps = 0.45;       // takeoff ramp (paper: "z_ref = 0.45 t", read as m/s)
+  double descent_rate_mps = 0.2;      // landing ramp
+  double horizontal_speed_mps = 0.5;  // goto
+  double max_accel_mps2 = 1.0;        // every move starts and ends with this acceleration
+  double touchdown_margin_m = 0.05;   // the landing ramp ends this far below the takeoff height
+  double yaw_rad = 0.0;               // yaw reference (the paper: 0)
 };
 
 struct ControlConfig {
   ControllerKind controller = ControllerKind::oic;
   double period_s = 0.05;  // T (the paper: 50 ms)
   Augmentation form = Augmentation::position_integral;
-  bool velocity_feedforward = true;      // errors use zdot - zdot_ref (else zdot)
-  bool acceleration_feedforward = true;  // u1 += z''_ref; theta_ref = -x''_ref/g; phi_ref = y''_ref/g
+  bool velocity_feedforward = true;  // errors use zdot - zdot_ref (else zdot)
+  bool acceleration_feedforward =
+      true;  // u1 += z''_ref; theta_ref = -x''_ref/g; phi_ref = y''_ref/g
   std::array<SubsystemWeights, 4> weights{};  // indexed by Subsystem
   LimitsConfig limits;
   PidConfig pid;

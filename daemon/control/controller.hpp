@@ -27,9 +27,9 @@
 namespace hoverlink::control {
 
 struct VehicleState {
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, W
-  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // m/s, W
-  estimation::PaperAngles angles;                      // rad
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();     // m, W
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();     // m/s, W
+  estimation::PaperAngles angles;                         // rad
   Eigen::Vector3d angle_rates = Eigen::Vector3d::Zero();  // (phi', theta', psi'), rad/s
 };
 
@@ -49,20 +49,21 @@ struct Command {
 };
 
 struct Diagnostics {
-  bool input_invalid = false;              // NaN/inf in state or reference: min thrust, no torque
-  double dt_s = 0.0;                       // time integrated this step
+  bool input_invalid = false;  // NaN/inf in state or reference: min thrust, no torque
+  double dt_s = 0.0;           // time integrated this step
   Eigen::Vector3d position_error = Eigen::Vector3d::Zero();  // x - x_ref, W
   Eigen::Vector3d velocity_error = Eigen::Vector3d::Zero();  // v - v_ref (v if no feed-forward), W
-  Eigen::Vector3d integrators = Eigen::Vector3d::Zero();     // sigma_x, sigma_y, sigma_z (m*s), W, after this step
-  double u1 = 0.0;                         // commanded vertical acceleration (m/s^2)
-  double theta_ref = 0.0;                  // attitude targets: PID outer loops, OIC feed-forward
+  Eigen::Vector3d integrators =
+      Eigen::Vector3d::Zero();  // sigma_x, sigma_y, sigma_z (m*s), W, after this step
+  double u1 = 0.0;              // commanded vertical acceleration (m/s^2)
+  double theta_ref = 0.0;       // attitude targets: PID outer loops, OIC feed-forward
   double phi_ref = 0.0;
   double tau_phi_unclamped = 0.0;
   double tau_theta_unclamped = 0.0;
-  ThrustResult thrust;                     // the linearization's detail and saturation flags
+  ThrustResult thrust;  // the linearization's detail and saturation flags
   bool tau_phi_saturated = false;
   bool tau_theta_saturated = false;
-  bool angle_ref_clamped = false;          // PID: theta_ref or phi_ref hit max_tilt
+  bool angle_ref_clamped = false;            // PID: theta_ref or phi_ref hit max_tilt
   std::array<bool, 3> integration_frozen{};  // x, y, z: conditional integration held it
   std::array<bool, 3> integrator_clamped{};  // x, y, z: at its limit
 };

@@ -24,7 +24,9 @@ constexpr std::size_t kX = 0;
 constexpr std::size_t kY = 1;
 constexpr std::size_t kZ = 2;
 
-double sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+double sign(double v) {
+  return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0);
+}
 
 struct Clamped {
   double value;
@@ -88,8 +90,9 @@ class ControllerBase : public Controller {
     const double T = config_.period_s;
     double dt = T;
     if (have_previous_) {
-      dt = std::isfinite(time_s - previous_time_) ? std::clamp(time_s - previous_time_, 0.0, 3.0 * T)
-                                                 : 0.0;
+      dt = std::isfinite(time_s - previous_time_)
+               ? std::clamp(time_s - previous_time_, 0.0, 3.0 * T)
+               : 0.0;
     }
     if (std::isfinite(time_s)) {
       previous_time_ = time_s;
@@ -205,10 +208,10 @@ class StateFeedbackController final : public ControllerBase {
     const double sy = integral_ ? sh.y() : 0.0;
     const double ks_x = integral_ ? kx_(4) : 0.0;
     const double ks_y = integral_ ? ky_(4) : 0.0;
-    const Clamped theta_cmd =
-        clamp_symmetric(theta_ff - (kx_(0) * eh.x() + kx_(1) * evh.x() + ks_x * sx) / kx_(2), max_tilt);
-    const Clamped phi_cmd =
-        clamp_symmetric(phi_ff - (ky_(0) * eh.y() + ky_(1) * evh.y() + ks_y * sy) / ky_(2), max_tilt);
+    const Clamped theta_cmd = clamp_symmetric(
+        theta_ff - (kx_(0) * eh.x() + kx_(1) * evh.x() + ks_x * sx) / kx_(2), max_tilt);
+    const Clamped phi_cmd = clamp_symmetric(
+        phi_ff - (ky_(0) * eh.y() + ky_(1) * evh.y() + ks_y * sy) / ky_(2), max_tilt);
     d.theta_ref = theta_cmd.value;
     d.phi_ref = phi_cmd.value;
     d.angle_ref_clamped = theta_cmd.saturated != 0 || phi_cmd.saturated != 0;
@@ -232,9 +235,9 @@ class StateFeedbackController final : public ControllerBase {
     // z: sigma's effect on u1 is -k_sigma * delta.
     const int z_sat = d.thrust.saturated_high ? 1 : (d.thrust.saturated_low ? -1 : 0);
     const double dz = dt * s.e_pos.z();
-    sigma_.z() = integrate(sigma_.z(), dz, -kz_(2) * dz, z_sat,
-                           lim[static_cast<std::size_t>(Subsystem::z)], d.integration_frozen[kZ],
-                           d.integrator_clamped[kZ]);
+    sigma_.z() =
+        integrate(sigma_.z(), dz, -kz_(2) * dz, z_sat, lim[static_cast<std::size_t>(Subsystem::z)],
+                  d.integration_frozen[kZ], d.integrator_clamped[kZ]);
     // x, y: delta moves angle_cmd by -k_s delta / k_angle and tau by -k_s delta (k_angle > 0);
     // saturated: the angle target at its clamp, else the torque.
     const double dx = dt * eh.x();
@@ -279,8 +282,10 @@ class PidController final : public ControllerBase {
     Eigen::Vector2d sh = s.to_heading(sigma_.head<2>());
 
     // Outer loops: acceleration commands, then attitude targets.
-    const double a_x = ah.x() - (gains_.x.kp * eh.x() + gains_.x.kd * evh.x() + gains_.x.ki * sh.x());
-    const double a_y = ah.y() - (gains_.y.kp * eh.y() + gains_.y.kd * evh.y() + gains_.y.ki * sh.y());
+    const double a_x =
+        ah.x() - (gains_.x.kp * eh.x() + gains_.x.kd * evh.x() + gains_.x.ki * sh.x());
+    const double a_y =
+        ah.y() - (gains_.y.kp * eh.y() + gains_.y.kd * evh.y() + gains_.y.ki * sh.y());
     const Clamped theta_ref = clamp_symmetric(-a_x / g, max_tilt);
     const Clamped phi_ref = clamp_symmetric(a_y / g, max_tilt);
     d.theta_ref = theta_ref.value;
@@ -293,8 +298,8 @@ class PidController final : public ControllerBase {
                                gains_.theta.ki * inner_sigma_.x());
     const double tau_phi = -(gains_.phi.kp * phi_err + gains_.phi.kd * st.angle_rates.x() +
                              gains_.phi.ki * inner_sigma_.y());
-    const double u1 =
-        s.a_ref.z() - (gains_.z.kp * s.e_pos.z() + gains_.z.kd * s.e_vel.z() + gains_.z.ki * sigma_.z());
+    const double u1 = s.a_ref.z() - (gains_.z.kp * s.e_pos.z() + gains_.z.kd * s.e_vel.z() +
+                                     gains_.z.ki * sigma_.z());
     Clamped phi{};
     Clamped theta{};
     finish_command(u1, tau_phi, tau_theta, st, out, phi, theta);
@@ -313,8 +318,8 @@ class PidController final : public ControllerBase {
       const double dx = dt * eh.x();
       const int sat = theta_ref.saturated != 0 ? theta_ref.saturated : theta.saturated;
       sh.x() = integrate(sh.x(), dx, gains_.x.ki * dx, sat,
-                         lim[static_cast<std::size_t>(Subsystem::x_theta)], d.integration_frozen[kX],
-                         d.integrator_clamped[kX]);
+                         lim[static_cast<std::size_t>(Subsystem::x_theta)],
+                         d.integration_frozen[kX], d.integrator_clamped[kX]);
     }
     // y: delta moves a_y by -ki delta, phi_ref by -ki delta / g, tau_phi the same way.
     if (gains_.y.ki > 0.0) {
@@ -330,8 +335,9 @@ class PidController final : public ControllerBase {
     bool clamped = false;
     if (gains_.theta.ki > 0.0) {
       const double delta = dt * theta_err;
-      inner_sigma_.x() = integrate(inner_sigma_.x(), delta, -gains_.theta.ki * delta, theta.saturated,
-                                   config_.limits.tau_limit_rps2 / gains_.theta.ki, frozen, clamped);
+      inner_sigma_.x() =
+          integrate(inner_sigma_.x(), delta, -gains_.theta.ki * delta, theta.saturated,
+                    config_.limits.tau_limit_rps2 / gains_.theta.ki, frozen, clamped);
     }
     if (gains_.phi.ki > 0.0) {
       const double delta = dt * phi_err;

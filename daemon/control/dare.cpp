@@ -19,10 +19,9 @@ extern "C" void sb02od_(const char* dico, const char* jobb, const char* fact, co
                         const int* ldr, const double* l, const int* ldl, double* rcond, double* x,
                         const int* ldx, double* alfar, double* alfai, double* beta, double* s,
                         const int* lds, double* t, const int* ldt, double* u, const int* ldu,
-                        const double* tol, int* iwork, double* dwork, const int* ldwork,
-                        int* bwork, int* info, std::size_t dico_len, std::size_t jobb_len,
-                        std::size_t fact_len, std::size_t uplo_len, std::size_t jobl_len,
-                        std::size_t sort_len);
+                        const double* tol, int* iwork, double* dwork, const int* ldwork, int* bwork,
+                        int* info, std::size_t dico_len, std::size_t jobb_len, std::size_t fact_len,
+                        std::size_t uplo_len, std::size_t jobl_len, std::size_t sort_len);
 
 }  // namespace
 
@@ -183,8 +182,7 @@ std::vector<Mode> pbh(const Eigen::MatrixXd& A, const Eigen::MatrixXd& other, bo
     if (mu.imag() < -1e-12 * std::max(1.0, std::abs(mu))) {
       continue;  // its conjugate is tested and reported
     }
-    const Eigen::MatrixXcd shifted =
-        A.cast<Complex>() - mu * Eigen::MatrixXcd::Identity(n, n);
+    const Eigen::MatrixXcd shifted = A.cast<Complex>() - mu * Eigen::MatrixXcd::Identity(n, n);
     Eigen::MatrixXcd m;
     if (left) {
       m.resize(n, n + other.cols());
@@ -220,9 +218,8 @@ std::vector<Mode> pbh(const Eigen::MatrixXd& A, const Eigen::MatrixXd& other, bo
   std::vector<Mode> modes;
   std::vector<Complex> reported;
   for (const auto& f : found) {
-    const bool duplicate = std::any_of(reported.begin(), reported.end(), [&](Complex z) {
-      return std::abs(z - f.point) <= radius;
-    });
+    const bool duplicate = std::any_of(reported.begin(), reported.end(),
+                                       [&](Complex z) { return std::abs(z - f.point) <= radius; });
     if (duplicate) {
       continue;
     }
@@ -240,11 +237,10 @@ std::vector<Mode> pbh(const Eigen::MatrixXd& A, const Eigen::MatrixXd& other, bo
       const Eigen::RowVectorXcd row = f.rows.row(k);
       mode.vector = left ? Eigen::VectorXcd(row.adjoint()) : Eigen::VectorXcd(row.transpose());
       const bool conjugate_pair = std::abs(lambda.imag()) > 1e-12;
-      mode.description = "lambda = " + complex_text(lambda) +
-                         (conjugate_pair ? " (and its conjugate)" : "") + " (|lambda| = " +
-                         number(std::abs(lambda)) + "): " +
-                         (left ? combination(row, options)
-                               : "direction " + combination(row, options));
+      mode.description =
+          "lambda = " + complex_text(lambda) + (conjugate_pair ? " (and its conjugate)" : "") +
+          " (|lambda| = " + number(std::abs(lambda)) +
+          "): " + (left ? combination(row, options) : "direction " + combination(row, options));
       modes.push_back(std::move(mode));
     }
   }
@@ -354,19 +350,20 @@ DareSolution solve_dare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   constexpr double kSymmetryTolerance = 1e-12;
   constexpr double kDefinitenessTolerance = 1e-12;
   if (symmetric_error(Q) > kSymmetryTolerance) {
-    throw DareError(Kind::q_not_symmetric,
-                    "DARE: Q is not symmetric (||Q - Q^T||/||Q|| = " + number(symmetric_error(Q)) + ")");
+    throw DareError(Kind::q_not_symmetric, "DARE: Q is not symmetric (||Q - Q^T||/||Q|| = " +
+                                               number(symmetric_error(Q)) + ")");
   }
   if (symmetric_error(R) > kSymmetryTolerance) {
-    throw DareError(Kind::r_not_symmetric,
-                    "DARE: R is not symmetric (||R - R^T||/||R|| = " + number(symmetric_error(R)) + ")");
+    throw DareError(Kind::r_not_symmetric, "DARE: R is not symmetric (||R - R^T||/||R|| = " +
+                                               number(symmetric_error(R)) + ")");
   }
   {
     const Eigen::VectorXd q_eig =
         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(Q, Eigen::EigenvaluesOnly).eigenvalues();
     if (q_eig.minCoeff() < -kDefinitenessTolerance * std::max(1.0, q_eig.cwiseAbs().maxCoeff())) {
-      throw DareError(Kind::q_not_psd, "DARE: Q is not positive semidefinite (smallest eigenvalue " +
-                                           number(q_eig.minCoeff()) + ")");
+      throw DareError(Kind::q_not_psd,
+                      "DARE: Q is not positive semidefinite (smallest eigenvalue " +
+                          number(q_eig.minCoeff()) + ")");
     }
     const Eigen::VectorXd r_eig =
         Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(R, Eigen::EigenvaluesOnly).eigenvalues();
@@ -419,8 +416,8 @@ DareSolution solve_dare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   std::vector<int> iwork(static_cast<std::size_t>(std::max({1, mi, 2 * ni})));
   // The documented minimum, and (the routine's own note says it can be too small for large N)
   // a generous multiple of the pencil size.
-  const int ldwork = std::max({7 * (2 * ni + 1) + 16, 16 * ni, 2 * ni + mi, 3 * mi,
-                               64 * (2 * ni + mi) + 8 * ld_s * ld_s});
+  const int ldwork = std::max(
+      {7 * (2 * ni + 1) + 16, 16 * ni, 2 * ni + mi, 3 * mi, 64 * (2 * ni + mi) + 8 * ld_s * ld_s});
   std::vector<double> dwork(static_cast<std::size_t>(ldwork));
   std::vector<int> bwork(static_cast<std::size_t>(2 * n));
   const double tol = 0.0;  // SB02OD default: machine epsilon
@@ -428,11 +425,10 @@ DareSolution solve_dare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   int info = 0;
   {
     const std::lock_guard<std::mutex> lock(slicot_mutex());
-    sb02od_("D", "B", "N", "U", "Z", "S", &ni, &mi, &p, a.data(), &ld_n, b.data(), &ld_n,
-            q.data(), &ld_n, r.data(), &ld_r,
-            &l_dummy, &ld_l, &rcond, x.data(), &ld_n, alfar.data(), alfai.data(), beta.data(),
-            s.data(), &ld_s, t.data(), &ld_s, u.data(), &ld_u, &tol, iwork.data(), dwork.data(),
-            &ldwork, bwork.data(), &info, 1, 1, 1, 1, 1, 1);
+    sb02od_("D", "B", "N", "U", "Z", "S", &ni, &mi, &p, a.data(), &ld_n, b.data(), &ld_n, q.data(),
+            &ld_n, r.data(), &ld_r, &l_dummy, &ld_l, &rcond, x.data(), &ld_n, alfar.data(),
+            alfai.data(), beta.data(), s.data(), &ld_s, t.data(), &ld_s, u.data(), &ld_u, &tol,
+            iwork.data(), dwork.data(), &ldwork, bwork.data(), &info, 1, 1, 1, 1, 1, 1);
   }
   if (info != 0) {
     throw DareError(Kind::solver_failed, "DARE: SLICOT SB02OD failed, INFO = " +
@@ -452,15 +448,15 @@ DareSolution solve_dare(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(solution.P, Eigen::EigenvaluesOnly)
           .eigenvalues();
   if (p_eig.minCoeff() < -1e-9 * std::max(1.0, p_eig.cwiseAbs().maxCoeff())) {
-    throw DareError(Kind::inaccurate, "DARE: the computed P is not positive semidefinite "
-                                      "(smallest eigenvalue " +
-                                          number(p_eig.minCoeff()) + ")");
+    throw DareError(Kind::inaccurate,
+                    "DARE: the computed P is not positive semidefinite "
+                    "(smallest eigenvalue " +
+                        number(p_eig.minCoeff()) + ")");
   }
   if (!(solution.relative_residual <= options.residual_limit)) {
-    throw DareError(Kind::inaccurate, "DARE: relative residual " +
-                                          number(solution.relative_residual) + " exceeds " +
-                                          number(options.residual_limit) + " (rcond " +
-                                          number(rcond) + ")");
+    throw DareError(Kind::inaccurate,
+                    "DARE: relative residual " + number(solution.relative_residual) + " exceeds " +
+                        number(options.residual_limit) + " (rcond " + number(rcond) + ")");
   }
   solution.closed_loop_eigenvalues = sorted_eigenvalues(A - B * solution.K);
   solution.spectral_radius = std::abs(solution.closed_loop_eigenvalues(0));

@@ -82,8 +82,8 @@ class DareError : public std::runtime_error {
 };
 
 struct DareSolution {
-  Eigen::MatrixXd P;  // stabilizing solution, symmetric PSD
-  Eigen::MatrixXd K;  // (R + B^T P B)^-1 B^T P A
+  Eigen::MatrixXd P;                         // stabilizing solution, symmetric PSD
+  Eigen::MatrixXd K;                         // (R + B^T P B)^-1 B^T P A
   Eigen::VectorXcd closed_loop_eigenvalues;  // of A - B K, by decreasing modulus
   double spectral_radius = 0.0;
   double relative_residual = 0.0;

@@ -19,8 +19,7 @@ std::complex<double> frequency_response(const Eigen::MatrixXcd& a_cl, const Eige
                                         double omega, double T) {
   const Eigen::Index n = a_cl.rows();
   const std::complex<double> z = std::polar(1.0, omega * T);
-  const Eigen::VectorXcd x =
-      (z * Eigen::MatrixXcd::Identity(n, n) - a_cl).partialPivLu().solve(e);
+  const Eigen::VectorXcd x = (z * Eigen::MatrixXcd::Identity(n, n) - a_cl).partialPivLu().solve(e);
   return x(0);
 }
 
@@ -240,12 +239,14 @@ PidDesign tune_pid_to_bandwidth(const std::array<SubsystemDesign, 4>& oic, doubl
   }
   const std::complex<double> s_att = std::log(attitude) / T;
   const double omega_a = std::abs(s_att);
-  const double zeta_a = std::abs(eig(eig.size() - 1).imag()) > 0.0 || std::abs(attitude.imag()) > 1e-9
-                            ? -s_att.real() / omega_a
-                            : 1.0;
+  const double zeta_a =
+      std::abs(eig(eig.size() - 1).imag()) > 0.0 || std::abs(attitude.imag()) > 1e-9
+          ? -s_att.real() / omega_a
+          : 1.0;
 
   auto z_bandwidth = [&](double p) {
-    return position_bandwidth(z_model, pid_state_gain(Subsystem::z, gains_for(p, 1.0, 1.0, 1.0), g), T);
+    return position_bandwidth(z_model, pid_state_gain(Subsystem::z, gains_for(p, 1.0, 1.0, 1.0), g),
+                              T);
   };
   auto x_bandwidth = [&](double p) {
     return position_bandwidth(

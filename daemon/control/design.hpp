@@ -41,7 +41,7 @@ struct SubsystemDesign {
 
 struct PidDesign {
   PidGains gains;
-  bool tuned = false;            // computed by match_oic_bandwidth (else: the manual gains)
+  bool tuned = false;               // computed by match_oic_bandwidth (else: the manual gains)
   double z_pole_rps = 0.0;          // triple real pole of the altitude PID (tuned)
   double xy_pole_rps = 0.0;         // triple real pole of the position PIDs (tuned)
   double attitude_omega_rps = 0.0;  // natural frequency of the attitude PD (tuned)
@@ -56,10 +56,10 @@ struct PidDesign {
 
 // Parameters of the onboard yaw OIC (protocol/include/hoverlink/params.h page 0).
 struct YawUpload {
-  double k_angle = 0.0;     // PSI_K_ANGLE
-  double k_rate = 0.0;      // PSI_K_RATE
-  double k_integral = 0.0;  // PSI_K_INTEGRAL
-  double period_s = 0.0;    // PSI_PERIOD_S
+  double k_angle = 0.0;               // PSI_K_ANGLE
+  double k_rate = 0.0;                // PSI_K_RATE
+  double k_integral = 0.0;            // PSI_K_INTEGRAL
+  double period_s = 0.0;              // PSI_PERIOD_S
   double integral_limit_rad_s = 0.0;  // PSI_INTEGRAL_LIMIT
   double tau_limit_rps2 = 0.0;        // PSI_TAU_LIMIT
   double psi_ref_rad = 0.0;           // PSI_REF

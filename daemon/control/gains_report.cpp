@@ -33,7 +33,9 @@ json vector_json(const Eigen::RowVectorXd& v) {
   return out;
 }
 
-json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json number_or_null(double v) {
+  return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
 json eigen_json(const Eigen::VectorXcd& eig, double T) {
   json out = json::array();
@@ -66,13 +68,13 @@ std::string eigen_text(const Eigen::VectorXcd& eig, double T, const std::string&
   for (Eigen::Index i = 0; i < eig.size(); ++i) {
     const std::complex<double> z = eig(i);
     const PoleInfo p = pole_info(z, T);
-    const std::string value =
-        std::abs(z.imag()) < 1e-12 ? fmt::format("{:.6f}", z.real())
-                                   : fmt::format("{:.6f} {} {:.6f}i", z.real(),
-                                                 z.imag() < 0 ? '-' : '+', std::abs(z.imag()));
-    text += indent + fmt::format("{:<28} |z| {:.6f}  w_n {:7.4f} rad/s  zeta {:5.3f}  tau {:8.3f} s\n",
-                                 value, p.modulus, p.natural_frequency_rps, p.damping,
-                                 p.time_constant_s);
+    const std::string value = std::abs(z.imag()) < 1e-12
+                                  ? fmt::format("{:.6f}", z.real())
+                                  : fmt::format("{:.6f} {} {:.6f}i", z.real(),
+                                                z.imag() < 0 ? '-' : '+', std::abs(z.imag()));
+    text += indent +
+            fmt::format("{:<28} |z| {:.6f}  w_n {:7.4f} rad/s  zeta {:5.3f}  tau {:8.3f} s\n",
+                        value, p.modulus, p.natural_frequency_rps, p.damping, p.time_constant_s);
   }
   return text;
 }
@@ -100,7 +102,9 @@ std::string margins_text(const LoopMargins& m) {
                      m.phase_margin_deg, m.crossover_rps, m.delay_margin_s * 1000.0);
 }
 
-json pid_axis_json(const PidAxisGains& g) { return {{"kp", g.kp}, {"ki", g.ki}, {"kd", g.kd}}; }
+json pid_axis_json(const PidAxisGains& g) {
+  return {{"kp", g.kp}, {"ki", g.ki}, {"kd", g.kd}};
+}
 
 }  // namespace
 
@@ -116,8 +120,7 @@ PoleInfo pole_info(std::complex<double> z, double T) {
   const std::complex<double> s = std::log(z) / T;
   p.natural_frequency_rps = std::abs(s);
   p.damping = p.natural_frequency_rps > 0.0 ? -s.real() / p.natural_frequency_rps : 1.0;
-  p.time_constant_s =
-      s.real() < 0.0 ? -1.0 / s.real() : std::numeric_limits<double>::infinity();
+  p.time_constant_s = s.real() < 0.0 ? -1.0 / s.real() : std::numeric_limits<double>::infinity();
   return p;
 }
 
@@ -156,16 +159,17 @@ json gains_json(const ControlConfig& config, const ControlDesign& design,
         {"input_margins", margins_json(d.margins)},
         {"integrator_limit", number_or_null(design.oic_sigma_limit[i])}};
     const SubsystemDesign& p = design.lqr[i];
-    lqr[to_string(s)] = {{"states", p.model.states},
-                         {"Q", matrix_json(p.Q)},
-                         {"R", matrix_json(p.R)},
-                         {"K", vector_json(p.gain())},
-                         {"P", matrix_json(p.solution.P)},
-                         {"closed_loop_eigenvalues", eigen_json(p.solution.closed_loop_eigenvalues, T)},
-                         {"relative_residual", p.solution.relative_residual},
-                         {"bandwidth_rps", p.bandwidth_rps},
-                         {"peak_gain", p.peak_gain},
-                         {"input_margins", margins_json(p.margins)}};
+    lqr[to_string(s)] = {
+        {"states", p.model.states},
+        {"Q", matrix_json(p.Q)},
+        {"R", matrix_json(p.R)},
+        {"K", vector_json(p.gain())},
+        {"P", matrix_json(p.solution.P)},
+        {"closed_loop_eigenvalues", eigen_json(p.solution.closed_loop_eigenvalues, T)},
+        {"relative_residual", p.solution.relative_residual},
+        {"bandwidth_rps", p.bandwidth_rps},
+        {"peak_gain", p.peak_gain},
+        {"input_margins", margins_json(p.margins)}};
   }
   j["oic"] = oic;
   j["lqr"] = lqr;
@@ -209,8 +213,8 @@ std::string gains_text(const ControlConfig& config, const ControlDesign& design,
                        const VehicleLimits& vehicle) {
   const double T = design.period_s;
   std::string t;
-  t += fmt::format("hoverlink gains: controller {}, T = {} s, form {}\n", to_string(config.controller),
-                   T, to_string(config.form));
+  t += fmt::format("hoverlink gains: controller {}, T = {} s, form {}\n",
+                   to_string(config.controller), T, to_string(config.form));
   t += fmt::format("vehicle: m = {} kg, g = {} m/s^2, thrust {} .. {} N (hover {:.4f} N)\n",
                    vehicle.mass_kg, design.gravity, vehicle.min_thrust_n, vehicle.max_thrust_n,
                    vehicle.mass_kg * design.gravity);
@@ -218,8 +222,9 @@ std::string gains_text(const ControlConfig& config, const ControlDesign& design,
   for (const Subsystem s : kSubsystems) {
     const auto i = static_cast<std::size_t>(s);
     const SubsystemDesign& d = design.oic[i];
-    t += fmt::format("\n== OIC {} ==  xi = [{}], input {}{}\n", to_string(s), names_text(d.model.states),
-                     d.model.input, s == Subsystem::psi ? " (runs onboard; gains uploaded)" : "");
+    t += fmt::format("\n== OIC {} ==  xi = [{}], input {}{}\n", to_string(s),
+                     names_text(d.model.states), d.model.input,
+                     s == Subsystem::psi ? " (runs onboard; gains uploaded)" : "");
     t += "  A =\n" + matrix_text(d.model.A, "    ");
     t += "  B =\n" + matrix_text(d.model.B, "    ");
     t += "  Q =\n" + matrix_text(d.Q, "    ");
@@ -228,10 +233,11 @@ std::string gains_text(const ControlConfig& config, const ControlDesign& design,
     t += "  P =\n" + matrix_text(d.solution.P, "    ");
     t += "  closed-loop eigenvalues of A - B K:\n" +
          eigen_text(d.solution.closed_loop_eigenvalues, T, "    ");
-    t += fmt::format("  spectral radius {:.6f}, relative residual {:.2e}, rcond {:.2e}, "
-                     "position bandwidth {:.4f} rad/s (peak gain {:.3f}), integrator clamp {:.4g}\n",
-                     d.solution.spectral_radius, d.solution.relative_residual, d.solution.rcond,
-                     d.bandwidth_rps, d.peak_gain, design.oic_sigma_limit[i]);
+    t += fmt::format(
+        "  spectral radius {:.6f}, relative residual {:.2e}, rcond {:.2e}, "
+        "position bandwidth {:.4f} rad/s (peak gain {:.3f}), integrator clamp {:.4g}\n",
+        d.solution.spectral_radius, d.solution.relative_residual, d.solution.rcond, d.bandwidth_rps,
+        d.peak_gain, design.oic_sigma_limit[i]);
     t += "  input loop: " + margins_text(d.margins) + "\n";
   }
   t += "\n== plain LQR (no integral action, same weights) ==\n";
@@ -249,9 +255,10 @@ std::string gains_text(const ControlConfig& config, const ControlDesign& design,
   const PidDesign& pid = design.pid;
   t += fmt::format("\n== PID baseline (tuning {}) ==\n", tuning_name(config.pid.tuning));
   if (pid.tuned) {
-    t += fmt::format("  triple poles: z {:.4f} rad/s, x/y {:.4f} rad/s; attitude PD w_n {:.4f} rad/s, "
-                     "zeta {:.4f} (the OIC's attitude pair)\n",
-                     pid.z_pole_rps, pid.xy_pole_rps, pid.attitude_omega_rps, pid.attitude_damping);
+    t += fmt::format(
+        "  triple poles: z {:.4f} rad/s, x/y {:.4f} rad/s; attitude PD w_n {:.4f} rad/s, "
+        "zeta {:.4f} (the OIC's attitude pair)\n",
+        pid.z_pole_rps, pid.xy_pole_rps, pid.attitude_omega_rps, pid.attitude_damping);
   }
   auto axis = [&](const char* name, const PidAxisGains& g) {
     t += fmt::format("  {:<6} kp {:>10.5g}  ki {:>10.5g}  kd {:>10.5g}\n", name, g.kp, g.ki, g.kd);
@@ -263,22 +270,23 @@ std::string gains_text(const ControlConfig& config, const ControlDesign& design,
   axis("phi", pid.gains.phi);
   for (const Subsystem s : {Subsystem::z, Subsystem::x_theta, Subsystem::y_phi}) {
     const auto i = static_cast<std::size_t>(s);
-    t += fmt::format("  {} on the linear model: spectral radius {:.6f}, bandwidth {:.4f} rad/s "
-                     "(OIC {:.4f}), peak gain {:.3f} (OIC {:.3f}), integrator clamp {:.4g}\n",
-                     to_string(s), pid.spectral_radius[i], pid.bandwidth_rps[i],
-                     design.oic[i].bandwidth_rps, pid.peak_gain[i], design.oic[i].peak_gain,
-                     design.pid_sigma_limit[i]);
-    t += "      input loop: " + margins_text(pid.margins[i]) + " (OIC: " +
-         margins_text(design.oic[i].margins) + ")\n";
+    t += fmt::format(
+        "  {} on the linear model: spectral radius {:.6f}, bandwidth {:.4f} rad/s "
+        "(OIC {:.4f}), peak gain {:.3f} (OIC {:.3f}), integrator clamp {:.4g}\n",
+        to_string(s), pid.spectral_radius[i], pid.bandwidth_rps[i], design.oic[i].bandwidth_rps,
+        pid.peak_gain[i], design.oic[i].peak_gain, design.pid_sigma_limit[i]);
+    t += "      input loop: " + margins_text(pid.margins[i]) +
+         " (OIC: " + margins_text(design.oic[i].margins) + ")\n";
     t += eigen_text(pid.closed_loop_eigenvalues[i], T, "      ");
   }
   t += "\n== uploaded to the vehicle (yaw OIC, params page 0) ==\n";
   t += fmt::format("  PSI_K_ANGLE {:.6g}  PSI_K_RATE {:.6g}  PSI_K_INTEGRAL {:.6g}\n",
                    design.yaw.k_angle, design.yaw.k_rate, design.yaw.k_integral);
-  t += fmt::format("  PSI_PERIOD_S {}  PSI_INTEGRAL_LIMIT {:.6g} rad*s  PSI_TAU_LIMIT {} rad/s^2  "
-                   "PSI_REF {} rad\n",
-                   design.yaw.period_s, design.yaw.integral_limit_rad_s, design.yaw.tau_limit_rps2,
-                   design.yaw.psi_ref_rad);
+  t += fmt::format(
+      "  PSI_PERIOD_S {}  PSI_INTEGRAL_LIMIT {:.6g} rad*s  PSI_TAU_LIMIT {} rad/s^2  "
+      "PSI_REF {} rad\n",
+      design.yaw.period_s, design.yaw.integral_limit_rad_s, design.yaw.tau_limit_rps2,
+      design.yaw.psi_ref_rad);
   return t;
 }
 

@@ -48,7 +48,7 @@ LinearModel plant_model(Subsystem s, double T, double g) {
   // x-theta: m x'' = -u sin(theta) -> x'' = -g theta;  y-phi: y'' = +g phi.
   const double coupling = s == Subsystem::x_theta ? -g * T : g * T;
   m.A.resize(4, 4);
-  m.A << 1.0, T, 0.0, 0.0,   //
+  m.A << 1.0, T, 0.0, 0.0,      //
       0.0, 1.0, coupling, 0.0,  //
       0.0, 0.0, 1.0, T,         //
       0.0, 0.0, 0.0, 1.0;

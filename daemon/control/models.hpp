@@ -3,8 +3,9 @@
 //
 //   z:    [e_z, e_zdot],                      u1 = z'' + g   (after the exact linearization)
 //   psi:  [e_psi, e_psidot],                  tau_psi = psi''
-//   x-theta: [e_x, e_xdot, theta, theta_dot], tau_theta = theta'',  e_xdot(k+1) = e_xdot - g T theta
-//   y-phi:   [e_y, e_ydot, phi, phi_dot],     tau_phi = phi'',      e_ydot(k+1) = e_ydot + g T phi
+//   x-theta: [e_x, e_xdot, theta, theta_dot], tau_theta = theta'',  e_xdot(k+1) = e_xdot - g T
+//   theta y-phi:   [e_y, e_ydot, phi, phi_dot],     tau_phi = phi'',      e_ydot(k+1) = e_ydot + g
+//   T phi
 //
 // position_integral (well posed): one integrator on the position error,
 //   sigma(k+1) = sigma(k) + T e_1(k)            appended as the last state.

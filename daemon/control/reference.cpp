@@ -30,8 +30,7 @@ void AxisProfile::hold(double t, double p) {
   target_ = p;
 }
 
-void AxisProfile::plan(double t0, double p0, double v0, double target, double v_max,
-                       double a_max) {
+void AxisProfile::plan(double t0, double p0, double v0, double target, double v_max, double a_max) {
   segments_.clear();
   start_time_ = t0;
   target_ = target;
@@ -115,7 +114,7 @@ void ReferenceGenerator::plan_all(double t, const Eigen::Vector3d& target, doubl
   for (int i = 0; i < 3; ++i) {
     const double v_max = i == 2 ? z_rate : config_.horizontal_speed_mps;
     axes_[static_cast<std::size_t>(i)].plan(t, now.position(i), now.velocity(i), target(i), v_max,
-                                           config_.max_accel_mps2);
+                                            config_.max_accel_mps2);
   }
 }
 

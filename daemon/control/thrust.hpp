@@ -24,7 +24,7 @@ struct ThrustResult {
   bool tilt_clamped = false;   // the tilt was beyond max_tilt_rad
   bool saturated_high = false;
   bool saturated_low = false;
-  double u1_achieved = 0.0;    // the vertical acceleration u gives at the true tilt, u cos/m - g
+  double u1_achieved = 0.0;  // the vertical acceleration u gives at the true tilt, u cos/m - g
 };
 
 [[nodiscard]] ThrustResult linearized_thrust(double u1, const estimation::PaperAngles& angles,

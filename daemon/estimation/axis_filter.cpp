@@ -8,7 +8,7 @@ namespace {
 Eigen::Matrix3d transition(double dt) {
   Eigen::Matrix3d f;
   f << 1.0, dt, 0.5 * dt * dt,  //
-      0.0, 1.0, dt,              //
+      0.0, 1.0, dt,             //
       0.0, 0.0, 1.0;
   return f;
 }
@@ -20,7 +20,7 @@ Eigen::Matrix3d process_noise(double q, double dt) {
   const double dt5 = dt4 * dt;
   Eigen::Matrix3d m;
   m << dt5 / 20.0, dt4 / 8.0, dt3 / 6.0,  //
-      dt4 / 8.0, dt3 / 3.0, dt2 / 2.0,     //
+      dt4 / 8.0, dt3 / 3.0, dt2 / 2.0,    //
       dt3 / 6.0, dt2 / 2.0, dt;
   return q * m;
 }

@@ -6,7 +6,9 @@ const char* to_string(FilterKind kind) {
   return kind == FilterKind::kalman ? "kalman" : "finite_difference";
 }
 
-const char* to_string(MotiveUpAxis up) { return up == MotiveUpAxis::y ? "y" : "z"; }
+const char* to_string(MotiveUpAxis up) {
+  return up == MotiveUpAxis::y ? "y" : "z";
+}
 
 EstimatorConfig parse_estimation_config(ConfigReader& section) {
   EstimatorConfig c;
@@ -28,8 +30,8 @@ EstimatorConfig parse_estimation_config(ConfigReader& section) {
       kalman.number_or("attitude_noise_rad", c.kalman.attitude_noise_rad, {1e-6, 0.5, "rad"});
   c.kalman.position_jerk_psd =
       kalman.number_or("position_jerk_psd", c.kalman.position_jerk_psd, {1e-6, 1e8, "m^2/s^5"});
-  c.kalman.attitude_jerk_psd = kalman.number_or("attitude_jerk_psd", c.kalman.attitude_jerk_psd,
-                                                {1e-6, 1e10, "rad^2/s^5"});
+  c.kalman.attitude_jerk_psd =
+      kalman.number_or("attitude_jerk_psd", c.kalman.attitude_jerk_psd, {1e-6, 1e10, "rad^2/s^5"});
   kalman.finish();
 
   auto gating = section.child_or_empty("gating");

@@ -178,7 +178,7 @@ inline Eigen::Vector3d body_angular_acceleration(const PaperAngles& a,
   const double dth = angle_rates.y();
   Eigen::Matrix3d w_dot;
   w_dot << sth * dth, 0.0, cth * cph * dth - sth * sph * dph,  //
-      0.0, 0.0, -cph * dph,                                      //
+      0.0, 0.0, -cph * dph,                                    //
       cth * dth, 0.0, -sth * cph * dth - cth * sph * dph;
   return body_rate_matrix(a) * angle_accels + w_dot * angle_rates;
 }

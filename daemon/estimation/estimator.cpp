@@ -8,7 +8,9 @@ namespace {
 
 constexpr double kIntervalSmoothing = 0.05;  // running-mean weight of a new interval
 
-bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+bool finite(const Eigen::Vector3d& v) {
+  return v.allFinite();
+}
 
 bool quaternion_ok(const Eigen::Quaterniond& q) {
   const double norm = q.norm();
@@ -31,8 +33,7 @@ Eigen::Vector3d wrapped_difference(const Eigen::Vector3d& a, const Eigen::Vector
 
 }  // namespace
 
-PoseSample PoseSample::from_motive(MotiveUpAxis up, double time_s,
-                                   const Eigen::Vector3d& p_motive,
+PoseSample PoseSample::from_motive(MotiveUpAxis up, double time_s, const Eigen::Vector3d& p_motive,
                                    const Eigen::Quaterniond& q_motive, bool tracking_valid) {
   PoseSample s;
   s.time_s = time_s;
@@ -101,8 +102,8 @@ void Estimator::start(const PoseSample& s, const Eigen::Vector3d& angles,
 }
 
 void Estimator::note_interval(double dt) {
-  mean_interval_ = mean_interval_ > 0.0 ? mean_interval_ + kIntervalSmoothing * (dt - mean_interval_)
-                                        : dt;
+  mean_interval_ =
+      mean_interval_ > 0.0 ? mean_interval_ + kIntervalSmoothing * (dt - mean_interval_) : dt;
   if (nominal_interval_ <= 0.0) {
     nominal_interval_ = dt;
     return;
@@ -146,7 +147,8 @@ Rejection Estimator::gate(const PoseSample& s, const Eigen::Vector3d& angles, do
       predicted(i) = filters_[static_cast<std::size_t>(i)].predict_position_cv(s.time_s);
       predicted_angles(i) = filters_[static_cast<std::size_t>(3 + i)].predict_position_cv(s.time_s);
     }
-    if ((s.position_m - predicted).norm() > 0.5 * g.max_accel_mps2 * dt * dt + g.position_margin_m) {
+    if ((s.position_m - predicted).norm() >
+        0.5 * g.max_accel_mps2 * dt * dt + g.position_margin_m) {
       return Rejection::position_jump;
     }
     if (wrapped_difference(angles, predicted_angles).lpNorm<Eigen::Infinity>() >
@@ -193,7 +195,8 @@ PushResult Estimator::push(const PoseSample& sample) {
     if (dt > config_.reinit_gap_s) {
       // The old state is stale: restart with the mean velocity over the gap.
       const Eigen::Vector3d velocity = (s.position_m - last_.position_m) / dt;
-      const Eigen::Vector3d rates = wrapped_difference(angles, angles_from_quaternion(last_.orientation).vector()) / dt;
+      const Eigen::Vector3d rates =
+          wrapped_difference(angles, angles_from_quaternion(last_.orientation).vector()) / dt;
       start(s, angles, velocity, rates);
       ++counters_.reinitialisations;
       return {true, Rejection::none, true, false};
@@ -237,8 +240,9 @@ StateEstimate Estimator::estimate(double now_s) const {
   e.initialised = true;
   e.sample_time_s = last_.time_s;
   e.fresh = (now_s - last_.time_s) <= config_.max_sample_age_s;
-  const double horizon =
-      config_.predict_to_now ? std::clamp(now_s - last_.time_s, 0.0, config_.max_prediction_s) : 0.0;
+  const double horizon = config_.predict_to_now
+                             ? std::clamp(now_s - last_.time_s, 0.0, config_.max_prediction_s)
+                             : 0.0;
   const double t = filters_[0].time() + horizon;
   Eigen::Vector3d angles;
   // Constant-velocity extrapolation: the filtered acceleration is far noisier than the

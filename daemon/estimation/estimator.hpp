@@ -62,23 +62,23 @@ inline constexpr std::size_t kRejectionCount = 7;
 struct PushResult {
   bool accepted = false;
   Rejection reason = Rejection::none;
-  bool initialised = false;    // this sample started the filter (first sample or after a gap)
-  bool relocated = false;      // this sample completed a relocation
+  bool initialised = false;  // this sample started the filter (first sample or after a gap)
+  bool relocated = false;    // this sample completed a relocation
 };
 
 struct EstimatorHealth {
   bool initialised = false;
-  bool fresh = false;              // initialised and sample_age_s <= max_sample_age_s
-  double sample_age_s = 0.0;       // now - time of the last accepted sample
+  bool fresh = false;         // initialised and sample_age_s <= max_sample_age_s
+  double sample_age_s = 0.0;  // now - time of the last accepted sample
   double last_sample_time_s = 0.0;
-  double rate_hz = 0.0;            // accepted samples per second (running mean, gaps included)
-  double nominal_rate_hz = 0.0;    // the stream's own rate (running mean of regular intervals)
+  double rate_hz = 0.0;          // accepted samples per second (running mean, gaps included)
+  double nominal_rate_hz = 0.0;  // the stream's own rate (running mean of regular intervals)
   std::uint64_t accepted = 0;
   std::array<std::uint64_t, kRejectionCount> rejected{};  // indexed by Rejection
-  std::uint64_t dropped = 0;       // frames missing from gaps, estimated from nominal_rate_hz
+  std::uint64_t dropped = 0;  // frames missing from gaps, estimated from nominal_rate_hz
   std::uint64_t relocations = 0;
   std::uint64_t reinitialisations = 0;  // restarts after a gap longer than reinit_gap_s
-  bool relocating = false;         // a run of consistent jumped samples is being collected
+  bool relocating = false;              // a run of consistent jumped samples is being collected
 
   [[nodiscard]] std::uint64_t count(Rejection reason) const {
     return rejected[static_cast<std::size_t>(reason)];
@@ -87,8 +87,8 @@ struct EstimatorHealth {
 };
 
 struct StateEstimate {
-  double time_s = 0.0;             // the time this estimate refers to
-  double sample_time_s = 0.0;      // time of the last accepted sample
+  double time_s = 0.0;         // the time this estimate refers to
+  double sample_time_s = 0.0;  // time of the last accepted sample
   bool initialised = false;
   bool fresh = false;
   Eigen::Vector3d position = Eigen::Vector3d::Zero();      // m, W

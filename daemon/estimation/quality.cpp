@@ -46,9 +46,8 @@ double rms_with_delay(const std::vector<Scored>& scored, double tau, bool veloci
   double sum = 0.0;
   for (const auto& s : scored) {
     const TruthPoint truth = reference_trajectory(s.t - tau);
-    const Eigen::Vector3d error =
-        velocity ? Eigen::Vector3d(s.velocity - truth.velocity)
-                 : Eigen::Vector3d(s.angle_rates - truth.angle_rates);
+    const Eigen::Vector3d error = velocity ? Eigen::Vector3d(s.velocity - truth.velocity)
+                                           : Eigen::Vector3d(s.angle_rates - truth.angle_rates);
     sum += error.squaredNorm();
   }
   return std::sqrt(sum / (3.0 * static_cast<double>(scored.size())));
@@ -112,9 +111,8 @@ QualityResult measure_quality(const EstimatorConfig& config, const QualityOption
     const TruthPoint truth = reference_trajectory(t);
     PoseSample sample;
     sample.time_s = t;
-    sample.position_m =
-        truth.position +
-        Eigen::Vector3d(position_noise(rng), position_noise(rng), position_noise(rng));
+    sample.position_m = truth.position + Eigen::Vector3d(position_noise(rng), position_noise(rng),
+                                                         position_noise(rng));
     const Eigen::Vector3d rotation_noise(attitude_noise(rng), attitude_noise(rng),
                                          attitude_noise(rng));
     sample.orientation =
@@ -130,12 +128,14 @@ QualityResult measure_quality(const EstimatorConfig& config, const QualityOption
     const StateEstimate e = estimator.estimate(t);
     scored.push_back({t, e.velocity, e.angle_rates});
     position_sum += (e.position - truth.position).squaredNorm();
-    angle_sum += wrap_angle(e.angles.phi - truth.angles.phi) * wrap_angle(e.angles.phi - truth.angles.phi) +
-                 wrap_angle(e.angles.theta - truth.angles.theta) * wrap_angle(e.angles.theta - truth.angles.theta) +
-                 wrap_angle(e.angles.psi - truth.angles.psi) * wrap_angle(e.angles.psi - truth.angles.psi);
+    angle_sum +=
+        wrap_angle(e.angles.phi - truth.angles.phi) * wrap_angle(e.angles.phi - truth.angles.phi) +
+        wrap_angle(e.angles.theta - truth.angles.theta) *
+            wrap_angle(e.angles.theta - truth.angles.theta) +
+        wrap_angle(e.angles.psi - truth.angles.psi) * wrap_angle(e.angles.psi - truth.angles.psi);
     angle_rate_sum += (e.angle_rates - truth.angle_rates).squaredNorm();
-    body_rate_sum += (e.body_rates - body_rates_from_angle_rates(truth.angles, truth.angle_rates))
-                         .squaredNorm();
+    body_rate_sum +=
+        (e.body_rates - body_rates_from_angle_rates(truth.angles, truth.angle_rates)).squaredNorm();
   }
 
   QualityResult r;

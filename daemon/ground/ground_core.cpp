@@ -20,10 +20,16 @@ std::string vehicle_reason_of(const link::LinkHealth& link) {
   return link.telemetry ? protocol::vehicle_reason_name(link.telemetry->reason) : "no telemetry";
 }
 
-nlohmann::json vector_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vector_json(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
-OperatorResult refuse(std::string why) { return {false, std::move(why)}; }
-OperatorResult accept(std::string what) { return {true, std::move(what)}; }
+OperatorResult refuse(std::string why) {
+  return {false, std::move(why)};
+}
+OperatorResult accept(std::string what) {
+  return {true, std::move(what)};
+}
 
 control::VehicleLimits limits_of(const VehicleParams& vehicle) {
   const ThrustCurve curve = thrust_curve(vehicle);
@@ -39,14 +45,22 @@ control::VehicleLimits limits_of(const VehicleParams& vehicle) {
 
 const char* to_string(Mode mode) {
   switch (mode) {
-    case Mode::disarmed: return "disarmed";
-    case Mode::arming: return "arming";
-    case Mode::armed: return "armed";
-    case Mode::flying: return "flying";
-    case Mode::mocap_hold: return "mocap_hold";
-    case Mode::failsafe_landing: return "failsafe_landing";
-    case Mode::landed: return "landed";
-    case Mode::killed: return "killed";
+    case Mode::disarmed:
+      return "disarmed";
+    case Mode::arming:
+      return "arming";
+    case Mode::armed:
+      return "armed";
+    case Mode::flying:
+      return "flying";
+    case Mode::mocap_hold:
+      return "mocap_hold";
+    case Mode::failsafe_landing:
+      return "failsafe_landing";
+    case Mode::landed:
+      return "landed";
+    case Mode::killed:
+      return "killed";
   }
   return "?";
 }
@@ -97,7 +111,9 @@ bool GroundCore::inside_fence(const Eigen::Vector3d& p) const {
          (p.array() <= config_.safety.fence_max.array()).all();
 }
 
-control::FlightPhase GroundCore::phase(double now_s) const { return reference_.phase(now_s); }
+control::FlightPhase GroundCore::phase(double now_s) const {
+  return reference_.phase(now_s);
+}
 
 protocol::Command GroundCore::flying_command(double now_s,
                                              const estimation::StateEstimate& estimate) {
@@ -174,8 +190,8 @@ StepResult GroundCore::step(double now_s, const link::LinkHealth& link) {
       result.command = zero;
       result.command->flags = HL_CMD_FLAG_ARM;
       if (vstate_is(HL_SHIM_DISARMED)) {
-        set_mode(Mode::disarmed, "the vehicle disarmed itself (reason: " +
-                                     vehicle_reason_of(link) + ")");
+        set_mode(Mode::disarmed,
+                 "the vehicle disarmed itself (reason: " + vehicle_reason_of(link) + ")");
         result.command->flags = 0;
       }
       break;
@@ -291,8 +307,8 @@ StepResult GroundCore::step(double now_s, const link::LinkHealth& link) {
 
 OperatorResult GroundCore::arm(double now_s, const link::LinkHealth& link) {
   if (mode_ != Mode::disarmed) {
-    return refuse(fmt::format("arm refused: the ground station is {} (arm from disarmed)",
-                              to_string(mode_)));
+    return refuse(
+        fmt::format("arm refused: the ground station is {} (arm from disarmed)", to_string(mode_)));
   }
   const auto health = estimator_.health(now_s);
   if (!mocap_ok(now_s)) {
@@ -341,9 +357,10 @@ OperatorResult GroundCore::arm(double now_s, const link::LinkHealth& link) {
 
 OperatorResult GroundCore::takeoff(double now_s) {
   if (mode_ != Mode::armed) {
-    return refuse(fmt::format("takeoff refused: the ground station is {} (arm first, and wait "
-                              "for armed)",
-                              to_string(mode_)));
+    return refuse(
+        fmt::format("takeoff refused: the ground station is {} (arm first, and wait "
+                    "for armed)",
+                    to_string(mode_)));
   }
   if (!mocap_ok(now_s)) {
     return refuse("takeoff refused: no fresh mocap");
@@ -354,7 +371,8 @@ OperatorResult GroundCore::takeoff(double now_s) {
   hover_thrust_n_ = config_.vehicle.weight_N();
   landed_ramp_since_s_ = -1.0;
   mode_since_s_ = now_s;
-  set_mode(Mode::flying, fmt::format("operator: takeoff to {} m", reference_.config().hover_height_m));
+  set_mode(Mode::flying,
+           fmt::format("operator: takeoff to {} m", reference_.config().hover_height_m));
   return accept("taking off");
 }
 
@@ -380,8 +398,8 @@ OperatorResult GroundCore::land(double now_s) {
     case Mode::failsafe_landing:
       return accept("already landing (vehicle failsafe)");
     default:
-      return refuse(fmt::format("land refused: not flying (the ground station is {})",
-                                to_string(mode_)));
+      return refuse(
+          fmt::format("land refused: not flying (the ground station is {})", to_string(mode_)));
   }
 }
 
@@ -391,8 +409,9 @@ OperatorResult GroundCore::disarm(double now_s) {
     case Mode::flying:
     case Mode::mocap_hold:
     case Mode::failsafe_landing:
-      return refuse("disarm refused: the vehicle is in the air; land first, or kill to stop the "
-                    "motors at once");
+      return refuse(
+          "disarm refused: the vehicle is in the air; land first, or kill to stop the "
+          "motors at once");
     case Mode::disarmed:
       return accept("already disarmed");
     default:
@@ -403,27 +422,27 @@ OperatorResult GroundCore::disarm(double now_s) {
 
 OperatorResult GroundCore::go_to(double now_s, const Eigen::Vector3d& target) {
   if (mode_ != Mode::flying) {
-    return refuse(fmt::format("goto refused: not flying (the ground station is {})",
-                              to_string(mode_)));
+    return refuse(
+        fmt::format("goto refused: not flying (the ground station is {})", to_string(mode_)));
   }
   const auto phase_now = reference_.phase(now_s);
   if (phase_now == control::FlightPhase::landing || phase_now == control::FlightPhase::landed) {
     return refuse("goto refused: landing in progress");
   }
   if (!target.allFinite() || !inside_fence(target)) {
-    return refuse(fmt::format("goto refused: ({:.2f}, {:.2f}, {:.2f}) m is outside the safety "
-                              "fence [{:.2f}, {:.2f}] x [{:.2f}, {:.2f}] x [{:.2f}, {:.2f}] m",
-                              target.x(), target.y(), target.z(), config_.safety.fence_min.x(),
-                              config_.safety.fence_max.x(), config_.safety.fence_min.y(),
-                              config_.safety.fence_max.y(), config_.safety.fence_min.z(),
-                              config_.safety.fence_max.z()));
+    return refuse(fmt::format(
+        "goto refused: ({:.2f}, {:.2f}, {:.2f}) m is outside the safety "
+        "fence [{:.2f}, {:.2f}] x [{:.2f}, {:.2f}] x [{:.2f}, {:.2f}] m",
+        target.x(), target.y(), target.z(), config_.safety.fence_min.x(),
+        config_.safety.fence_max.x(), config_.safety.fence_min.y(), config_.safety.fence_max.y(),
+        config_.safety.fence_min.z(), config_.safety.fence_max.z()));
   }
   if (target.z() < reference_.ground_height() + 0.05) {
     return refuse("goto refused: the target is on or below the ground; use land");
   }
   reference_.go_to(now_s, target);
-  events_.push_back(fmt::format("operator: goto ({:.2f}, {:.2f}, {:.2f}) m", target.x(),
-                                target.y(), target.z()));
+  events_.push_back(
+      fmt::format("operator: goto ({:.2f}, {:.2f}, {:.2f}) m", target.x(), target.y(), target.z()));
   return accept("going");
 }
 
@@ -460,18 +479,60 @@ bool GroundCore::shutdown_complete(double now_s) const {
 }
 
 const std::vector<std::string>& GroundCore::log_columns() {
-  static const std::vector<std::string> kColumns = {
-      "t_s", "mode", "phase", "state_age_s",
-      "x_ref_m", "y_ref_m", "z_ref_m", "vx_ref_mps", "vy_ref_mps", "vz_ref_mps",
-      "x_m", "y_m", "z_m", "vx_mps", "vy_mps", "vz_mps",
-      "phi_rad", "theta_rad", "psi_rad", "phi_rate_rps", "theta_rate_rps", "psi_rate_rps",
-      "ex_m", "ey_m", "ez_m", "sigma_x_ms", "sigma_y_ms", "sigma_z_ms",
-      "u_n", "tau_phi_rps2", "tau_theta_rps2", "cmd_flags", "controller_ran",
-      "thrust_saturated", "tau_saturated",
-      "imu_phi_rad", "imu_theta_rad", "imu_psi_rad", "imu_p_rps", "imu_q_rps", "imu_r_rps",
-      "pwm0_us", "pwm1_us", "pwm2_us", "pwm3_us", "battery_v", "vehicle_state",
-      "vehicle_reason", "link_alive", "rtt_s", "uplink_loss", "downlink_loss",
-      "mocap_rejected", "mocap_rate_hz"};
+  static const std::vector<std::string> kColumns = {"t_s",
+                                                    "mode",
+                                                    "phase",
+                                                    "state_age_s",
+                                                    "x_ref_m",
+                                                    "y_ref_m",
+                                                    "z_ref_m",
+                                                    "vx_ref_mps",
+                                                    "vy_ref_mps",
+                                                    "vz_ref_mps",
+                                                    "x_m",
+                                                    "y_m",
+                                                    "z_m",
+                                                    "vx_mps",
+                                                    "vy_mps",
+                                                    "vz_mps",
+                                                    "phi_rad",
+                                                    "theta_rad",
+                                                    "psi_rad",
+                                                    "phi_rate_rps",
+                                                    "theta_rate_rps",
+                                                    "psi_rate_rps",
+                                                    "ex_m",
+                                                    "ey_m",
+                                                    "ez_m",
+                                                    "sigma_x_ms",
+                                                    "sigma_y_ms",
+                                                    "sigma_z_ms",
+                                                    "u_n",
+                                                    "tau_phi_rps2",
+                                                    "tau_theta_rps2",
+                                                    "cmd_flags",
+                                                    "controller_ran",
+                                                    "thrust_saturated",
+                                                    "tau_saturated",
+                                                    "imu_phi_rad",
+                                                    "imu_theta_rad",
+                                                    "imu_psi_rad",
+                                                    "imu_p_rps",
+                                                    "imu_q_rps",
+                                                    "imu_r_rps",
+                                                    "pwm0_us",
+                                                    "pwm1_us",
+                                                    "pwm2_us",
+                                                    "pwm3_us",
+                                                    "battery_v",
+                                                    "vehicle_state",
+                                                    "vehicle_reason",
+                                                    "link_alive",
+                                                    "rtt_s",
+                                                    "uplink_loss",
+                                                    "downlink_loss",
+                                                    "mocap_rejected",
+                                                    "mocap_rate_hz"};
   return kColumns;
 }
 
@@ -489,17 +550,29 @@ void GroundCore::fill_row(double now_s, const estimation::StateEstimate& e,
           static_cast<double>(mode_),
           static_cast<double>(reference_.phase(now_s)),
           result.state_age_s,
-          ref.position.x(), ref.position.y(), ref.position.z(),
-          ref.velocity.x(), ref.velocity.y(), ref.velocity.z(),
-          value_if(e.initialised, e.position.x()), value_if(e.initialised, e.position.y()),
-          value_if(e.initialised, e.position.z()), value_if(e.initialised, e.velocity.x()),
-          value_if(e.initialised, e.velocity.y()), value_if(e.initialised, e.velocity.z()),
-          value_if(e.initialised, e.angles.phi), value_if(e.initialised, e.angles.theta),
-          value_if(e.initialised, e.angles.psi), value_if(e.initialised, e.angle_rates.x()),
-          value_if(e.initialised, e.angle_rates.y()), value_if(e.initialised, e.angle_rates.z()),
-          value_if(ran, d.position_error.x()), value_if(ran, d.position_error.y()),
+          ref.position.x(),
+          ref.position.y(),
+          ref.position.z(),
+          ref.velocity.x(),
+          ref.velocity.y(),
+          ref.velocity.z(),
+          value_if(e.initialised, e.position.x()),
+          value_if(e.initialised, e.position.y()),
+          value_if(e.initialised, e.position.z()),
+          value_if(e.initialised, e.velocity.x()),
+          value_if(e.initialised, e.velocity.y()),
+          value_if(e.initialised, e.velocity.z()),
+          value_if(e.initialised, e.angles.phi),
+          value_if(e.initialised, e.angles.theta),
+          value_if(e.initialised, e.angles.psi),
+          value_if(e.initialised, e.angle_rates.x()),
+          value_if(e.initialised, e.angle_rates.y()),
+          value_if(e.initialised, e.angle_rates.z()),
+          value_if(ran, d.position_error.x()),
+          value_if(ran, d.position_error.y()),
           value_if(ran, d.position_error.z()),
-          value_if(ran, d.integrators.x()), value_if(ran, d.integrators.y()),
+          value_if(ran, d.integrators.x()),
+          value_if(ran, d.integrators.y()),
           value_if(ran, d.integrators.z()),
           value_if(result.command.has_value(), cmd.thrust_n),
           value_if(result.command.has_value(), cmd.tau_phi),
@@ -508,17 +581,25 @@ void GroundCore::fill_row(double now_s, const estimation::StateEstimate& e,
           ran ? 1.0 : 0.0,
           value_if(ran, (d.thrust.saturated_high || d.thrust.saturated_low) ? 1.0 : 0.0),
           value_if(ran, (d.tau_phi_saturated || d.tau_theta_saturated) ? 1.0 : 0.0),
-          value_if(tm, tm ? t->roll : 0.0), value_if(tm, tm ? t->pitch : 0.0),
-          value_if(tm, tm ? t->yaw : 0.0), value_if(tm, tm ? t->rate_p : 0.0),
-          value_if(tm, tm ? t->rate_q : 0.0), value_if(tm, tm ? t->rate_r : 0.0),
-          value_if(tm, tm ? t->pwm_us[0] : 0.0), value_if(tm, tm ? t->pwm_us[1] : 0.0),
-          value_if(tm, tm ? t->pwm_us[2] : 0.0), value_if(tm, tm ? t->pwm_us[3] : 0.0),
-          value_if(tm, tm ? t->battery_v : 0.0), value_if(tm, tm ? t->state : 0.0),
+          value_if(tm, tm ? t->roll : 0.0),
+          value_if(tm, tm ? t->pitch : 0.0),
+          value_if(tm, tm ? t->yaw : 0.0),
+          value_if(tm, tm ? t->rate_p : 0.0),
+          value_if(tm, tm ? t->rate_q : 0.0),
+          value_if(tm, tm ? t->rate_r : 0.0),
+          value_if(tm, tm ? t->pwm_us[0] : 0.0),
+          value_if(tm, tm ? t->pwm_us[1] : 0.0),
+          value_if(tm, tm ? t->pwm_us[2] : 0.0),
+          value_if(tm, tm ? t->pwm_us[3] : 0.0),
+          value_if(tm, tm ? t->battery_v : 0.0),
+          value_if(tm, tm ? t->state : 0.0),
           value_if(tm, tm ? t->reason : 0.0),
           link.alive ? 1.0 : 0.0,
           value_if(link.rtt.samples > 0, link.rtt.last_s),
-          link.uplink_loss, link.downlink_loss,
-          static_cast<double>(health.rejected_total()), health.rate_hz};
+          link.uplink_loss,
+          link.downlink_loss,
+          static_cast<double>(health.rejected_total()),
+          health.rate_hz};
 }
 
 nlohmann::json GroundCore::log_sidecar() const {
@@ -541,45 +622,44 @@ nlohmann::json GroundCore::log_sidecar() const {
 nlohmann::json GroundCore::status(double now_s, const link::LinkHealth& link) const {
   const auto e = estimator_.estimate(now_s);
   const auto h = estimator_.health(now_s);
-  nlohmann::json status = {
-      {"mode", to_string(mode_)},
-      {"phase", control::to_string(reference_.phase(now_s))},
-      {"controller", control::to_string(config_.control.controller)},
-      {"mocap",
-       {{"valid", mocap_ok(now_s)},
-        {"sample_age_s", h.initialised ? h.sample_age_s : -1.0},
-        {"rate_hz", h.rate_hz},
-        {"accepted", h.accepted},
-        {"rejected", h.rejected_total()},
-        {"relocations", h.relocations}}},
-      {"state",
-       {{"position_m", vector_json(e.position)},
-        {"velocity_mps", vector_json(e.velocity)},
-        {"angles_rad", vector_json(e.angles.vector())}}},
-      {"reference", {{"position_m", vector_json(last_reference_.position)}}},
-      {"command",
-       {{"thrust_n", last_command_.thrust_n},
-        {"tau_phi_rps2", last_command_.tau_phi},
-        {"tau_theta_rps2", last_command_.tau_theta},
-        {"flags", last_command_.flags}}},
-      {"link",
-       {{"port_open", link.port_open},
-        {"in_session", link.in_session},
-        {"alive", link.alive},
-        {"auth", link.insecure ? "INSECURE (no key)" : "SipHash-2-4"},
-        {"downlink_age_s", link.downlink_age_s},
-        {"rtt_ms", link.rtt.samples > 0 ? link.rtt.last_s * 1e3 : -1.0},
-        {"rtt_mean_ms", link.rtt.mean_s * 1e3},
-        {"uplink_loss", link.uplink_loss},
-        {"downlink_loss", link.downlink_loss},
-        {"commands_sent", link.commands_sent},
-        {"crc_failures", link.ground_rx.crc_failures},
-        {"auth_failures", link.ground_rx.auth_failures},
-        {"replays", link.ground_rx.replays},
-        {"vehicle_crc_failures", link.vehicle_rx.crc_failures},
-        {"vehicle_auth_failures", link.vehicle_rx.auth_failures},
-        {"params_applied", link.params.applied},
-        {"params_refusal", link.params.refusal}}}};
+  nlohmann::json status = {{"mode", to_string(mode_)},
+                           {"phase", control::to_string(reference_.phase(now_s))},
+                           {"controller", control::to_string(config_.control.controller)},
+                           {"mocap",
+                            {{"valid", mocap_ok(now_s)},
+                             {"sample_age_s", h.initialised ? h.sample_age_s : -1.0},
+                             {"rate_hz", h.rate_hz},
+                             {"accepted", h.accepted},
+                             {"rejected", h.rejected_total()},
+                             {"relocations", h.relocations}}},
+                           {"state",
+                            {{"position_m", vector_json(e.position)},
+                             {"velocity_mps", vector_json(e.velocity)},
+                             {"angles_rad", vector_json(e.angles.vector())}}},
+                           {"reference", {{"position_m", vector_json(last_reference_.position)}}},
+                           {"command",
+                            {{"thrust_n", last_command_.thrust_n},
+                             {"tau_phi_rps2", last_command_.tau_phi},
+                             {"tau_theta_rps2", last_command_.tau_theta},
+                             {"flags", last_command_.flags}}},
+                           {"link",
+                            {{"port_open", link.port_open},
+                             {"in_session", link.in_session},
+                             {"alive", link.alive},
+                             {"auth", link.insecure ? "INSECURE (no key)" : "SipHash-2-4"},
+                             {"downlink_age_s", link.downlink_age_s},
+                             {"rtt_ms", link.rtt.samples > 0 ? link.rtt.last_s * 1e3 : -1.0},
+                             {"rtt_mean_ms", link.rtt.mean_s * 1e3},
+                             {"uplink_loss", link.uplink_loss},
+                             {"downlink_loss", link.downlink_loss},
+                             {"commands_sent", link.commands_sent},
+                             {"crc_failures", link.ground_rx.crc_failures},
+                             {"auth_failures", link.ground_rx.auth_failures},
+                             {"replays", link.ground_rx.replays},
+                             {"vehicle_crc_failures", link.vehicle_rx.crc_failures},
+                             {"vehicle_auth_failures", link.vehicle_rx.auth_failures},
+                             {"params_applied", link.params.applied},
+                             {"params_refusal", link.params.refusal}}}};
   if (link.vehicle_state) {
     status["vehicle"]["state"] = protocol::vehicle_state_name(*link.vehicle_state);
   }

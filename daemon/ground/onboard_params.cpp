@@ -17,14 +17,16 @@ OnboardConfig parse_onboard_config(ConfigReader& reader) {
   c.att_tau_limit_rps2 =
       attitude.number_or("tau_limit_rps2", c.att_tau_limit_rps2, {0, 200, "rad/s^2"});
   attitude.finish();
-  c.torque_limit_rps2 = reader.number_or("torque_limit_rps2", c.torque_limit_rps2, {0, 200, "rad/s^2"});
+  c.torque_limit_rps2 =
+      reader.number_or("torque_limit_rps2", c.torque_limit_rps2, {0, 200, "rad/s^2"});
   c.tilt_limit_rad = reader.number_or("tilt_limit_rad", c.tilt_limit_rad, {0.05, 1.4, "rad"});
 
   auto failsafe = reader.child_or_empty("failsafe");
   c.link_timeout_s = failsafe.number_or("link_timeout_s", c.link_timeout_s, {0.05, 5, "s"});
   c.failsafe_cutoff_s = failsafe.number_or("cutoff_s", c.failsafe_cutoff_s, {0.5, 60, "s"});
   c.descent_rate_mps = failsafe.number_or("descent_rate_mps", c.descent_rate_mps, {0.05, 2, "m/s"});
-  c.descent_vel_gain = failsafe.number_or("descent_vel_gain", c.descent_vel_gain, {0.01, 50, "1/s"});
+  c.descent_vel_gain =
+      failsafe.number_or("descent_vel_gain", c.descent_vel_gain, {0.01, 50, "1/s"});
   c.hover_thrust_tau_s =
       failsafe.number_or("hover_thrust_tau_s", c.hover_thrust_tau_s, {0.05, 10, "s"});
   c.touchdown_time_s = failsafe.number_or("touchdown_time_s", c.touchdown_time_s, {0.05, 5, "s"});
@@ -37,7 +39,8 @@ OnboardConfig parse_onboard_config(ConfigReader& reader) {
 
   auto radio = reader.child_or_empty("radio");
   c.radio_enable = radio.boolean_or("enable", c.radio_enable);
-  c.radio_scale_thrust_n = radio.number_or("scale_thrust_n", c.radio_scale_thrust_n, {-50, 50, "N"});
+  c.radio_scale_thrust_n =
+      radio.number_or("scale_thrust_n", c.radio_scale_thrust_n, {-50, 50, "N"});
   c.radio_scale_roll = radio.number_or("scale_roll_rps2", c.radio_scale_roll, {-50, 50, "rad/s^2"});
   c.radio_scale_pitch =
       radio.number_or("scale_pitch_rps2", c.radio_scale_pitch, {-50, 50, "rad/s^2"});

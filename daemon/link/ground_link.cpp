@@ -85,8 +85,7 @@ GroundLinkConfig parse_ground_link_config(ConfigReader& reader, double baud) {
   config.sync_retry_s = timings.number_or("sync_retry_s", config.sync_retry_s, {0.05, 5.0, "s"});
   config.downlink_timeout_s =
       timings.number_or("downlink_timeout_s", config.downlink_timeout_s, {0.1, 10.0, "s"});
-  config.max_backlog_s =
-      timings.number_or("max_backlog_s", config.max_backlog_s, {0.0, 0.5, "s"});
+  config.max_backlog_s = timings.number_or("max_backlog_s", config.max_backlog_s, {0.0, 0.5, "s"});
   timings.finish();
   return config;
 }
@@ -202,9 +201,9 @@ void GroundLink::send_params_pages(double now_s, const FrameSink& sink) {
   if (!endpoint_.in_session() || !have_params_ || params.applied || params.refused) {
     return;
   }
-  const auto now = LineBudget::Clock::time_point{} +
-                   std::chrono::duration_cast<LineBudget::Clock::duration>(
-                       std::chrono::duration<double>(now_s));
+  const auto now =
+      LineBudget::Clock::time_point{} +
+      std::chrono::duration_cast<LineBudget::Clock::duration>(std::chrono::duration<double>(now_s));
   for (std::size_t page = 0; page < HL_PARAM_PAGES; ++page) {
     if ((params.staged_mask & (1U << page)) != 0 ||
         now_s - page_sent_at_[page] < config_.params_retry_s) {
@@ -223,8 +222,8 @@ void GroundLink::send_params_pages(double now_s, const FrameSink& sink) {
     const auto sent = endpoint_.send(msg, buffer);
     if (!sent.ok()) {
       params.refused = true;
-      params.refusal = "page " + std::to_string(page) + " cannot be encoded: " +
-                       std::string(protocol::to_string(sent.status));
+      params.refusal = "page " + std::to_string(page) +
+                       " cannot be encoded: " + std::string(protocol::to_string(sent.status));
       event("parameter upload stopped: " + params.refusal);
       return;
     }
@@ -278,8 +277,9 @@ void GroundLink::handle_hello(const protocol::Hello& hello, double now_s, const 
       if (endpoint_.in_session() && hello.session_g == 0) {
         event("the vehicle has no session (it rebooted): starting a new one");
       } else if (endpoint_.in_session()) {
-        event("the vehicle is in another session (another ground station, or ours expired): "
-              "starting a new one");
+        event(
+            "the vehicle is in another session (another ground station, or ours expired): "
+            "starting a new one");
       }
       start_session(hello.challenge, now_s, sink);
       return;

@@ -30,7 +30,7 @@ using OnboardParams = std::array<float, HL_PARAM_COUNT>;
 
 struct GroundLinkConfig {
   protocol::Key key{};
-  bool insecure = false;            // the explicit all-zero-key opt-out (SPEC §4.1)
+  bool insecure = false;  // the explicit all-zero-key opt-out (SPEC §4.1)
   double baud = 38400;
   double heartbeat_period_s = 0.2;  // SPEC §5
   double params_retry_s = 0.2;      // SPEC §6
@@ -66,9 +66,9 @@ struct RttStats {
 struct ParamsState {
   std::uint8_t generation = 0;  // 0: no parameter set given yet
   std::uint16_t staged_mask = 0;
-  bool applied = false;         // APPLIED acknowledged in this session
+  bool applied = false;  // APPLIED acknowledged in this session
   bool refused = false;
-  std::string refusal;          // what and why, naming the parameter
+  std::string refusal;  // what and why, naming the parameter
 };
 
 struct LinkHealth {
@@ -96,7 +96,7 @@ struct LinkHealth {
   ParamsState params;
   std::optional<protocol::Telemetry> telemetry;  // the latest
   double telemetry_time_s = 0.0;
-  std::optional<std::uint8_t> vehicle_state;     // from TELEMETRY or HELLO
+  std::optional<std::uint8_t> vehicle_state;  // from TELEMETRY or HELLO
   bool insecure = false;
 };
 

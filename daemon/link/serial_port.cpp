@@ -12,8 +12,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include <boost/asio/write.hpp>
 #include <spdlog/spdlog.h>
+#include <boost/asio/write.hpp>
 
 namespace hoverlink::link {
 namespace {
@@ -26,7 +26,9 @@ constexpr std::size_t kReadBufferBytes = 512;
 // every telemetry frame (facts/link.md).
 constexpr int kFtdiLatencyTimerMs = 1;
 
-std::string errno_text(int error) { return std::strerror(error); }
+std::string errno_text(int error) {
+  return std::strerror(error);
+}
 
 // FTDI USB adapters expose their receive latency timer in sysfs. Lower it to 1 ms if we may;
 // otherwise say how.
@@ -36,8 +38,8 @@ void tune_ftdi_latency_timer(const std::string& device) {
   if (ec) {
     return;
   }
-  const auto timer = std::filesystem::path("/sys/bus/usb-serial/devices") / real.filename() /
-                     "latency_timer";
+  const auto timer =
+      std::filesystem::path("/sys/bus/usb-serial/devices") / real.filename() / "latency_timer";
   std::ifstream in(timer);
   int current = 0;
   if (!(in >> current) || current <= kFtdiLatencyTimerMs) {
@@ -86,7 +88,9 @@ SerialPort::SerialPort(boost::asio::io_context& io, SerialPortConfig config, Han
       backoff_(config_.reopen_initial),
       read_buffer_(kReadBufferBytes) {}
 
-SerialPort::~SerialPort() { stop(); }
+SerialPort::~SerialPort() {
+  stop();
+}
 
 void SerialPort::start() {
   stopped_ = false;
@@ -155,8 +159,8 @@ void SerialPort::configure_low_latency() {
     }
   } else {
     // A pty answers ENOTTY: nothing to tune (facts/link.md).
-    spdlog::debug("serial {}: no TIOCGSERIAL ({}), low-latency flag not applicable",
-                  config_.device, errno_text(errno));
+    spdlog::debug("serial {}: no TIOCGSERIAL ({}), low-latency flag not applicable", config_.device,
+                  errno_text(errno));
   }
   tune_ftdi_latency_timer(config_.device);
 }

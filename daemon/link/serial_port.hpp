@@ -42,7 +42,7 @@ SerialPortConfig parse_serial_config(ConfigReader& reader);
 struct SerialPortStats {
   std::uint64_t opens = 0;
   std::uint64_t open_failures = 0;
-  std::uint64_t losses = 0;          // open port lost (EOF or error)
+  std::uint64_t losses = 0;  // open port lost (EOF or error)
   std::uint64_t bytes_in = 0;
   std::uint64_t bytes_out = 0;
   std::uint64_t frames_out = 0;

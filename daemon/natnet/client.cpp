@@ -4,8 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include <boost/asio/ip/multicast.hpp>
 #include <spdlog/spdlog.h>
+#include <boost/asio/ip/multicast.hpp>
 
 #include "natnet/encoder.hpp"
 
@@ -49,10 +49,14 @@ std::uint64_t ClientCounters::parse_errors_total() const {
 
 const char* to_string(Client::State s) {
   switch (s) {
-    case Client::State::stopped: return "stopped";
-    case Client::State::connecting: return "connecting";
-    case Client::State::requesting_models: return "requesting_models";
-    case Client::State::streaming: return "streaming";
+    case Client::State::stopped:
+      return "stopped";
+    case Client::State::connecting:
+      return "connecting";
+    case Client::State::requesting_models:
+      return "requesting_models";
+    case Client::State::streaming:
+      return "streaming";
   }
   return "unknown";
 }
@@ -70,7 +74,8 @@ Client::Client(asio::io_context& io, ClientConfig config, SampleHandler on_sampl
       tick_timer_(io),
       command_buffer_(kReceiveBytes),
       data_buffer_(kReceiveBytes) {
-  const auto shortest = std::min({config_.silence_timeout, config_.handshake_timeout, config_.keepalive_interval});
+  const auto shortest =
+      std::min({config_.silence_timeout, config_.handshake_timeout, config_.keepalive_interval});
   tick_period_ = std::clamp<steady_clock::duration>(shortest / 4, std::chrono::milliseconds(5),
                                                     std::chrono::milliseconds(100));
   if (config_.rigid_body_id) {
@@ -104,14 +109,15 @@ void Client::start() {
   command_socket_.bind(udp::endpoint(interface_address_, 0), ec);
   if (ec) {
     command_socket_.close();
-    throw std::runtime_error("natnet: cannot bind the command socket to " + interface_address_.to_string() +
-                             ": " + ec.message());
+    throw std::runtime_error("natnet: cannot bind the command socket to " +
+                             interface_address_.to_string() + ": " + ec.message());
   }
   command_socket_.set_option(asio::socket_base::receive_buffer_size(1 << 20), ec);
   if (config_.multicast) {
     open_data_socket(parse_ipv4(config_.multicast_group, "multicast group"), config_.data_port);
   }
-  log_->info("natnet: connecting to {}:{} ({}, interface {})", config_.server_address, config_.command_port,
+  log_->info("natnet: connecting to {}:{} ({}, interface {})", config_.server_address,
+             config_.command_port,
              config_.multicast ? "multicast " + config_.multicast_group : std::string("unicast"),
              config_.local_interface.empty() ? std::string("any") : config_.local_interface);
   backoff_ = config_.handshake_timeout;
@@ -159,8 +165,8 @@ void Client::open_data_socket(const asio::ip::address_v4& group, std::uint16_t p
   data_socket_.bind(udp::endpoint(asio::ip::address_v4::any(), port), ec);
   if (ec) {
     data_socket_.close();
-    throw std::runtime_error("natnet: cannot bind the data socket to port " + std::to_string(port) + ": " +
-                             ec.message());
+    throw std::runtime_error("natnet: cannot bind the data socket to port " + std::to_string(port) +
+                             ": " + ec.message());
   }
   // Join on the configured interface: joining on the wrong one of several is the commonest
   // cause of "no data".
@@ -172,7 +178,8 @@ void Client::open_data_socket(const asio::ip::address_v4& group, std::uint16_t p
   }
   joined_group_ = group;
   data_port_open_ = port;
-  log_->info("natnet: joined {} port {} on {}", group.to_string(), port, interface_address_.to_string());
+  log_->info("natnet: joined {} port {} on {}", group.to_string(), port,
+             interface_address_.to_string());
   receive_data();
 }
 
@@ -185,7 +192,8 @@ void Client::receive_command() {
           return;
         }
         if (!ec) {
-          on_datagram(std::span<const std::uint8_t>(command_buffer_.data(), n), command_from_, steady_clock::now());
+          on_datagram(std::span<const std::uint8_t>(command_buffer_.data(), n), command_from_,
+                      steady_clock::now());
         }
         if (command_socket_.is_open()) {
           receive_command();
@@ -202,7 +210,8 @@ void Client::receive_data() {
           return;
         }
         if (!ec) {
-          on_datagram(std::span<const std::uint8_t>(data_buffer_.data(), n), data_from_, steady_clock::now());
+          on_datagram(std::span<const std::uint8_t>(data_buffer_.data(), n), data_from_,
+                      steady_clock::now());
         }
         if (data_socket_.is_open()) {
           receive_data();
@@ -210,7 +219,8 @@ void Client::receive_data() {
       });
 }
 
-void Client::on_datagram(std::span<const std::uint8_t> d, const udp::endpoint& from, steady_clock::time_point received) {
+void Client::on_datagram(std::span<const std::uint8_t> d, const udp::endpoint& from,
+                         steady_clock::time_point received) {
   ++counters_.datagrams;
   if (state_ == State::stopped) {
     return;
@@ -219,8 +229,10 @@ void Client::on_datagram(std::span<const std::uint8_t> d, const udp::endpoint& f
     ++counters_.foreign_packets;
     std::uint64_t held = 0;
     if (foreign_log_.allow(received, held)) {
-      log_->warn("natnet: dropped a datagram from {}:{} (only {} is accepted; {} more dropped since the last report)",
-                 from.address().to_string(), from.port(), config_.server_address, held);
+      log_->warn(
+          "natnet: dropped a datagram from {}:{} (only {} is accepted; {} more dropped since the "
+          "last report)",
+          from.address().to_string(), from.port(), config_.server_address, held);
     }
     return;
   }
@@ -231,12 +243,19 @@ void Client::on_datagram(std::span<const std::uint8_t> d, const udp::endpoint& f
     return;
   }
   switch (header->id()) {
-    case MessageId::frame_of_data: on_frame(d, received); break;
-    case MessageId::server_info: on_server_info(d); break;
-    case MessageId::model_def: on_model_def(d); break;
+    case MessageId::frame_of_data:
+      on_frame(d, received);
+      break;
+    case MessageId::server_info:
+      on_server_info(d);
+      break;
+    case MessageId::model_def:
+      on_model_def(d);
+      break;
     default:
       ++counters_.unexpected_messages;
-      log_->debug("natnet: ignored message {} ({}) from the server", header->message_id, to_string(header->id()));
+      log_->debug("natnet: ignored message {} ({}) from the server", header->message_id,
+                  to_string(header->id()));
       break;
   }
 }
@@ -245,7 +264,8 @@ void Client::parse_error(const ParseError& e, const char* what) {
   ++counters_.parse_errors[static_cast<std::size_t>(e.kind)];
   std::uint64_t held = 0;
   if (parse_log_.allow(steady_clock::now(), held)) {
-    log_->warn("natnet: rejected {}: {} ({} more rejected since the last report)", what, e.message(), held);
+    log_->warn("natnet: rejected {}: {} ({} more rejected since the last report)", what,
+               e.message(), held);
   }
 }
 
@@ -259,8 +279,8 @@ void Client::on_server_info(std::span<const std::uint8_t> d) {
   const Version v = config_.natnet_version.value_or(info->natnet_version);
   if (!v.supported()) {
     ++counters_.parse_errors[static_cast<std::size_t>(ErrorKind::unsupported_version)];
-    log_->error("natnet: server {} speaks NatNet {}, which is not supported (2.5 to 4.x)", info->app_name,
-                info->natnet_version.to_string());
+    log_->error("natnet: server {} speaks NatNet {}, which is not supported (2.5 to 4.x)",
+                info->app_name, info->natnet_version.to_string());
     return;
   }
   const bool first = !server_info_.has_value();
@@ -275,12 +295,14 @@ void Client::on_server_info(std::span<const std::uint8_t> d) {
   version_ = v;
   clock_hz_ = info->clock_frequency_hz;
   if (info->has_connection_info && config_.multicast != info->is_multicast) {
-    log_->warn("natnet: the server streams {}, the configuration says {}", info->is_multicast ? "multicast" : "unicast",
+    log_->warn("natnet: the server streams {}, the configuration says {}",
+               info->is_multicast ? "multicast" : "unicast",
                config_.multicast ? "multicast" : "unicast");
   }
   if (config_.multicast && info->has_connection_info && info->is_multicast) {
-    const asio::ip::address_v4 group(asio::ip::address_v4::bytes_type{
-        info->multicast_group[0], info->multicast_group[1], info->multicast_group[2], info->multicast_group[3]});
+    const asio::ip::address_v4 group(
+        asio::ip::address_v4::bytes_type{info->multicast_group[0], info->multicast_group[1],
+                                         info->multicast_group[2], info->multicast_group[3]});
     try {
       open_data_socket(group, info->data_port != 0 ? info->data_port : config_.data_port);
     } catch (const std::exception& e) {
@@ -341,8 +363,8 @@ void Client::resolve_tracked() {
     for (const auto& [id, name] : names_) {
       have += (have.empty() ? "" : ", ") + ("\"" + name + "\" (" + std::to_string(id) + ")");
     }
-    log_->warn("natnet: rigid body \"{}\" is not in the server's MODELDEF (it has: {})", config_.rigid_body_name,
-               have.empty() ? std::string("none") : have);
+    log_->warn("natnet: rigid body \"{}\" is not in the server's MODELDEF (it has: {})",
+               config_.rigid_body_name, have.empty() ? std::string("none") : have);
     warned_missing_body_ = true;
   }
 }
@@ -373,7 +395,8 @@ void Client::on_frame(std::span<const std::uint8_t> d, steady_clock::time_point 
     }
     if (step <= -kRestartFrames) {
       ++counters_.server_restarts;
-      log_->warn("natnet: frame numbers went back from {} to {}: server restarted", *last_frame_number_, n);
+      log_->warn("natnet: frame numbers went back from {} to {}: server restarted",
+                 *last_frame_number_, n);
       request_model_def();
     } else if (step > 1) {
       ++counters_.frame_gaps;
@@ -468,7 +491,8 @@ void Client::arm_tick() {
 void Client::tick() {
   const auto now = steady_clock::now();
   switch (state_) {
-    case State::stopped: return;
+    case State::stopped:
+      return;
     case State::connecting:
       if (now >= next_connect_at_) {
         log_->debug("natnet: no SERVERINFO yet, CONNECT again");
@@ -479,8 +503,9 @@ void Client::tick() {
     case State::streaming:
       if (now - last_frame_at_ > config_.silence_timeout) {
         ++counters_.silences;
-        log_->warn("natnet: no frame from {} for {} ms: reconnecting", config_.server_address,
-                   std::chrono::duration_cast<std::chrono::milliseconds>(now - last_frame_at_).count());
+        log_->warn(
+            "natnet: no frame from {} for {} ms: reconnecting", config_.server_address,
+            std::chrono::duration_cast<std::chrono::milliseconds>(now - last_frame_at_).count());
         last_frame_number_.reset();
         frame_since_connect_ = false;
         have_models_ = false;

@@ -42,18 +42,18 @@ struct LatencyStats {
 };
 
 struct ClientCounters {
-  std::uint64_t datagrams = 0;      // every datagram read, from anyone
-  std::uint64_t frames = 0;         // FRAMEOFDATA accepted
-  std::uint64_t samples = 0;        // samples delivered
-  std::uint64_t untracked_samples = 0;  // of which tracking_valid == false
+  std::uint64_t datagrams = 0;                                // every datagram read, from anyone
+  std::uint64_t frames = 0;                                   // FRAMEOFDATA accepted
+  std::uint64_t samples = 0;                                  // samples delivered
+  std::uint64_t untracked_samples = 0;                        // of which tracking_valid == false
   std::array<std::uint64_t, kErrorKindCount> parse_errors{};  // by ErrorKind
-  std::uint64_t frame_gaps = 0;      // times a frame number jumped forward by more than one
-  std::uint64_t frames_missed = 0;   // frame numbers skipped in those jumps
+  std::uint64_t frame_gaps = 0;        // times a frame number jumped forward by more than one
+  std::uint64_t frames_missed = 0;     // frame numbers skipped in those jumps
   std::uint64_t frames_reordered = 0;  // older than or equal to the last one: dropped
   std::uint64_t server_restarts = 0;   // frame numbers went far back: new sequence
   std::uint64_t foreign_packets = 0;   // from an address other than the server's: dropped
   std::uint64_t frames_without_server_info = 0;  // before the version was known: dropped
-  std::uint64_t unexpected_messages = 0;  // other message ids from the server
+  std::uint64_t unexpected_messages = 0;         // other message ids from the server
   std::uint64_t server_infos = 0;
   std::uint64_t model_defs = 0;
   std::uint64_t connect_requests = 0;

@@ -11,9 +11,11 @@ bool is_ipv4(const std::string& s) {
   return inet_pton(AF_INET, s.c_str(), &a) == 1;
 }
 
-std::chrono::milliseconds seconds_key(ConfigReader& r, std::string_view key, std::chrono::milliseconds fallback,
-                                      double min_s, double max_s) {
-  const double s = r.number_or(key, std::chrono::duration<double>(fallback).count(), {min_s, max_s, "s"});
+std::chrono::milliseconds seconds_key(ConfigReader& r, std::string_view key,
+                                      std::chrono::milliseconds fallback, double min_s,
+                                      double max_s) {
+  const double s =
+      r.number_or(key, std::chrono::duration<double>(fallback).count(), {min_s, max_s, "s"});
   return std::chrono::milliseconds(static_cast<std::int64_t>(s * 1000.0 + 0.5));
 }
 
@@ -29,9 +31,9 @@ ClientConfig ClientConfig::parse(ConfigReader& r) {
   c.multicast = r.choice_or("transport", "multicast", {"multicast", "unicast"}) == "multicast";
   c.multicast_group = r.string_or("multicast_group", c.multicast_group);
   in_addr g{};
-  if (inet_pton(AF_INET, c.multicast_group.c_str(), &g) != 1 ||
-      (ntohl(g.s_addr) >> 28) != 0xE) {
-    throw r.error_at("multicast_group", "\"" + c.multicast_group + "\" is not an IPv4 multicast address");
+  if (inet_pton(AF_INET, c.multicast_group.c_str(), &g) != 1 || (ntohl(g.s_addr) >> 28) != 0xE) {
+    throw r.error_at("multicast_group",
+                     "\"" + c.multicast_group + "\" is not an IPv4 multicast address");
   }
   c.command_port = static_cast<std::uint16_t>(r.integer_or("command_port", 1510, 1, 65535));
   c.data_port = static_cast<std::uint16_t>(r.integer_or("data_port", 1511, 1, 65535));
@@ -45,14 +47,16 @@ ClientConfig ClientConfig::parse(ConfigReader& r) {
   c.handshake_timeout = seconds_key(r, "handshake_timeout_s", c.handshake_timeout, 0.05, 60);
   c.silence_timeout = seconds_key(r, "silence_timeout_s", c.silence_timeout, 0.02, 60);
   c.keepalive_interval = seconds_key(r, "keepalive_interval_s", c.keepalive_interval, 0.05, 60);
-  c.reconnect_backoff_max = seconds_key(r, "reconnect_backoff_max_s", c.reconnect_backoff_max, 0.05, 600);
+  c.reconnect_backoff_max =
+      seconds_key(r, "reconnect_backoff_max_s", c.reconnect_backoff_max, 0.05, 600);
   c.strict = r.boolean_or("strict", true);
   const std::string v = r.string_or("natnet_version", "auto");
   if (v != "auto") {
     c.natnet_version = Version::parse(v);
     if (!c.natnet_version || !c.natnet_version->supported()) {
-      throw r.error_at("natnet_version", "\"" + v + "\" is not a supported NatNet version; allowed: "
-                                         "\"auto\" or 2.5 to 4.x, e.g. \"3.0\"");
+      throw r.error_at("natnet_version", "\"" + v +
+                                             "\" is not a supported NatNet version; allowed: "
+                                             "\"auto\" or 2.5 to 4.x, e.g. \"3.0\"");
     }
   }
   r.finish();

@@ -39,16 +39,26 @@ inline constexpr std::size_t kErrorKindCount = 10;
 
 constexpr std::string_view to_string(ErrorKind k) {
   switch (k) {
-    case ErrorKind::truncated: return "truncated";
-    case ErrorKind::bad_count: return "bad_count";
-    case ErrorKind::unterminated_string: return "unterminated_string";
-    case ErrorKind::bad_section_size: return "bad_section_size";
-    case ErrorKind::unknown_dataset: return "unknown_dataset";
-    case ErrorKind::trailing_bytes: return "trailing_bytes";
-    case ErrorKind::bad_header: return "bad_header";
-    case ErrorKind::wrong_message: return "wrong_message";
-    case ErrorKind::unsupported_version: return "unsupported_version";
-    case ErrorKind::bad_value: return "bad_value";
+    case ErrorKind::truncated:
+      return "truncated";
+    case ErrorKind::bad_count:
+      return "bad_count";
+    case ErrorKind::unterminated_string:
+      return "unterminated_string";
+    case ErrorKind::bad_section_size:
+      return "bad_section_size";
+    case ErrorKind::unknown_dataset:
+      return "unknown_dataset";
+    case ErrorKind::trailing_bytes:
+      return "trailing_bytes";
+    case ErrorKind::bad_header:
+      return "bad_header";
+    case ErrorKind::wrong_message:
+      return "wrong_message";
+    case ErrorKind::unsupported_version:
+      return "unsupported_version";
+    case ErrorKind::bad_value:
+      return "bad_value";
   }
   return "unknown";
 }
@@ -73,14 +83,23 @@ struct ParseError {
     }
     s += ", byte offset " + std::to_string(offset);
     switch (kind) {
-      case ErrorKind::truncated: s += " (needs " + std::to_string(detail) + " bytes)"; break;
-      case ErrorKind::bad_count: s += " (count " + std::to_string(detail) + ")"; break;
-      case ErrorKind::trailing_bytes: s += " (" + std::to_string(detail) + " bytes left)"; break;
+      case ErrorKind::truncated:
+        s += " (needs " + std::to_string(detail) + " bytes)";
+        break;
+      case ErrorKind::bad_count:
+        s += " (count " + std::to_string(detail) + ")";
+        break;
+      case ErrorKind::trailing_bytes:
+        s += " (" + std::to_string(detail) + " bytes left)";
+        break;
       case ErrorKind::bad_section_size:
       case ErrorKind::unknown_dataset:
       case ErrorKind::bad_value:
-      case ErrorKind::bad_header: s += " (value " + std::to_string(detail) + ")"; break;
-      default: break;
+      case ErrorKind::bad_header:
+        s += " (value " + std::to_string(detail) + ")";
+        break;
+      default:
+        break;
     }
     return s;
   }
@@ -135,8 +154,8 @@ class Cursor {
     if (failed_) {
       return 0;
     }
-    if (n < 0 || (min_element_bytes > 0 &&
-                  static_cast<std::size_t>(n) > remaining() / min_element_bytes)) {
+    if (n < 0 ||
+        (min_element_bytes > 0 && static_cast<std::size_t>(n) > remaining() / min_element_bytes)) {
       pos_ = at;
       fail(ErrorKind::bad_count, field, n);
       return 0;
@@ -154,7 +173,8 @@ class Cursor {
       fail(ErrorKind::unterminated_string, field, static_cast<std::int64_t>(remaining()));
       return {};
     }
-    const auto len = static_cast<std::size_t>(static_cast<const std::uint8_t*>(nul) - (data_ + pos_));
+    const auto len =
+        static_cast<std::size_t>(static_cast<const std::uint8_t*>(nul) - (data_ + pos_));
     std::string_view s(reinterpret_cast<const char*>(data_ + pos_), len);
     pos_ += len + 1;
     return s;

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include <boost/asio/ip/multicast.hpp>
 #include <spdlog/spdlog.h>
+#include <boost/asio/ip/multicast.hpp>
 
 #include "natnet/net.hpp"
 #include "natnet/parser.hpp"
@@ -34,10 +34,13 @@ std::chrono::nanoseconds Emulator::now() const {
   if (time_) {
     return time_();
   }
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(steady_clock::now().time_since_epoch());
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+      steady_clock::now().time_since_epoch());
 }
 
-void Emulator::set_time_source(TimeSource time) { time_ = std::move(time); }
+void Emulator::set_time_source(TimeSource time) {
+  time_ = std::move(time);
+}
 
 std::uint16_t Emulator::command_port() const {
   boost::system::error_code ec;
@@ -60,9 +63,10 @@ void Emulator::start() {
                              std::to_string(config_.command_port) + ": " + ec.message());
   }
   if (config_.multicast) {
-    const auto iface = resolve_interface(config_.multicast_interface.empty() ? config_.address
-                                                                             : config_.multicast_interface);
-    group_endpoint_ = udp::endpoint(parse_ipv4(config_.multicast_group, "multicast group"), config_.data_port);
+    const auto iface = resolve_interface(
+        config_.multicast_interface.empty() ? config_.address : config_.multicast_interface);
+    group_endpoint_ =
+        udp::endpoint(parse_ipv4(config_.multicast_group, "multicast group"), config_.data_port);
     data_socket_.open(udp::v4());
     data_socket_.bind(udp::endpoint(address, 0), ec);
     if (!ec) {
@@ -77,13 +81,16 @@ void Emulator::start() {
     if (ec) {
       command_socket_.close();
       data_socket_.close();
-      throw std::runtime_error("emulator: cannot set up multicast on " + iface.to_string() + ": " + ec.message());
+      throw std::runtime_error("emulator: cannot set up multicast on " + iface.to_string() + ": " +
+                               ec.message());
     }
   }
   running_ = true;
-  log_->info("emulator: NatNet {} on {}:{}, {} at {} Hz", config_.version.to_string(), config_.address, command_port(),
-             config_.multicast ? "multicast " + config_.multicast_group + ":" + std::to_string(config_.data_port)
-                               : std::string("unicast"),
+  log_->info("emulator: NatNet {} on {}:{}, {} at {} Hz", config_.version.to_string(),
+             config_.address, command_port(),
+             config_.multicast
+                 ? "multicast " + config_.multicast_group + ":" + std::to_string(config_.data_port)
+                 : std::string("unicast"),
              config_.rate_hz);
   receive();
   next_frame_at_ = steady_clock::now();
@@ -154,7 +161,9 @@ void Emulator::publish_frame() {
     return;
   }
   const auto t = steady_clock::now();
-  std::erase_if(clients_, [&](const UnicastClient& c) { return t - c.last_seen > config_.unicast_client_timeout; });
+  std::erase_if(clients_, [&](const UnicastClient& c) {
+    return t - c.last_seen > config_.unicast_client_timeout;
+  });
   for (const auto& c : clients_) {
     send_to(frame_buffer_, c.endpoint);
   }
@@ -165,7 +174,8 @@ void Emulator::send_to(const std::vector<std::uint8_t>& d, const udp::endpoint& 
   command_socket_.send_to(asio::buffer(d), to, 0, ec);
   if (ec) {
     ++counters_.send_errors;
-  } else if (d.size() >= 2 && d[0] == static_cast<std::uint8_t>(MessageId::frame_of_data) && d[1] == 0) {
+  } else if (d.size() >= 2 && d[0] == static_cast<std::uint8_t>(MessageId::frame_of_data) &&
+             d[1] == 0) {
     ++counters_.frames_sent;
   }
 }
@@ -190,18 +200,19 @@ void Emulator::touch_client(const udp::endpoint& ep) {
 
 void Emulator::receive() {
   std::weak_ptr<bool> alive = alive_;
-  command_socket_.async_receive_from(asio::buffer(receive_buffer_), from_,
-                                     [this, alive](const boost::system::error_code& ec, std::size_t n) {
-                                       if (alive.expired() || !running_ || ec == asio::error::operation_aborted) {
-                                         return;
-                                       }
-                                       if (!ec) {
-                                         on_request(n);
-                                       }
-                                       if (running_) {
-                                         receive();
-                                       }
-                                     });
+  command_socket_.async_receive_from(
+      asio::buffer(receive_buffer_), from_,
+      [this, alive](const boost::system::error_code& ec, std::size_t n) {
+        if (alive.expired() || !running_ || ec == asio::error::operation_aborted) {
+          return;
+        }
+        if (!ec) {
+          on_request(n);
+        }
+        if (running_) {
+          receive();
+        }
+      });
 }
 
 void Emulator::on_request(std::size_t n) {
@@ -217,8 +228,9 @@ void Emulator::on_request(std::size_t n) {
       ++counters_.connects;
       touch_client(from_);
       const auto g = asio::ip::make_address_v4(config_.multicast_group).to_bytes();
-      const ServerInfo info = builder_.server_info(config_.data_port, config_.multicast, {g[0], g[1], g[2], g[3]},
-                                                   config_.app_name, config_.app_version);
+      const ServerInfo info =
+          builder_.server_info(config_.data_port, config_.multicast, {g[0], g[1], g[2], g[3]},
+                               config_.app_name, config_.app_version);
       builder_.set_version(config_.version);
       encode_server_info(info, send_buffer_);
       send_to(send_buffer_, from_);
@@ -227,7 +239,8 @@ void Emulator::on_request(std::size_t n) {
     case MessageId::request_model_def: {
       ++counters_.model_def_requests;
       builder_.set_version(config_.version);
-      if (encode_model_def(builder_.model_def(), config_.version, send_buffer_) == EncodeStatus::ok) {
+      if (encode_model_def(builder_.model_def(), config_.version, send_buffer_) ==
+          EncodeStatus::ok) {
         send_to(send_buffer_, from_);
       }
       break;

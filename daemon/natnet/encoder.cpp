@@ -302,7 +302,8 @@ EncodeStatus encode_frame(const FrameOfData& f, Version version, std::vector<std
   return finish(w, size_at, out);
 }
 
-EncodeStatus encode_model_def(const ModelDef& def, Version version, std::vector<std::uint8_t>& out) {
+EncodeStatus encode_model_def(const ModelDef& def, Version version,
+                              std::vector<std::uint8_t>& out) {
   out.clear();
   if (!version.supported()) {
     return EncodeStatus::unsupported_version;
@@ -316,12 +317,14 @@ EncodeStatus encode_model_def(const ModelDef& def, Version version, std::vector<
     if (std::holds_alternative<UnknownDataset>(d)) {
       return l.dataset_sizes();
     }
-    if (std::holds_alternative<ForcePlateDescription>(d) || std::holds_alternative<DeviceDescription>(d)) {
+    if (std::holds_alternative<ForcePlateDescription>(d) ||
+        std::holds_alternative<DeviceDescription>(d)) {
       return l.plate_and_device_descriptions();
     }
     return true;
   };
-  w.count(static_cast<std::size_t>(std::count_if(def.datasets.begin(), def.datasets.end(), carried)));
+  w.count(
+      static_cast<std::size_t>(std::count_if(def.datasets.begin(), def.datasets.end(), carried)));
   for (const auto& d : def.datasets) {
     if (!carried(d)) {
       continue;

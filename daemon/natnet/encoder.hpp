@@ -15,7 +15,8 @@ namespace hoverlink::natnet {
 enum class EncodeStatus : std::uint8_t { ok, too_large, unsupported_version };
 
 // Each replaces `out` with one whole datagram (header included). On failure `out` is empty.
-EncodeStatus encode_frame(const FrameOfData& frame, Version version, std::vector<std::uint8_t>& out);
+EncodeStatus encode_frame(const FrameOfData& frame, Version version,
+                          std::vector<std::uint8_t>& out);
 EncodeStatus encode_model_def(const ModelDef& def, Version version, std::vector<std::uint8_t>& out);
 // Layout chosen by info.natnet_version (connection info from 3.0).
 EncodeStatus encode_server_info(const ServerInfo& info, std::vector<std::uint8_t>& out);

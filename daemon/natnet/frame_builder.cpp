@@ -22,7 +22,8 @@ Vec3f rotate(const Quatf& q, const Vec3f& v) {
 FrameBuilder::FrameBuilder(Version version, std::uint64_t clock_frequency_hz)
     : version_(version), clock_hz_(clock_frequency_hz == 0 ? 10'000'000 : clock_frequency_hz) {}
 
-void FrameBuilder::add_rigid_body(std::int32_t id, std::string name, std::vector<Vec3f> marker_offsets) {
+void FrameBuilder::add_rigid_body(std::int32_t id, std::string name,
+                                  std::vector<Vec3f> marker_offsets) {
   if (marker_offsets.empty()) {
     marker_offsets = {{0.05F, 0.0F, 0.0F}, {-0.025F, 0.0F, 0.0433F}, {-0.025F, 0.0F, -0.0433F}};
   }
@@ -36,7 +37,8 @@ void FrameBuilder::add_rigid_body(std::int32_t id, std::string name, std::vector
 }
 
 bool FrameBuilder::remove_rigid_body(std::int32_t id) {
-  const auto it = std::find_if(bodies_.begin(), bodies_.end(), [&](const auto& b) { return b.id == id; });
+  const auto it =
+      std::find_if(bodies_.begin(), bodies_.end(), [&](const auto& b) { return b.id == id; });
   if (it == bodies_.end()) {
     return false;
   }
@@ -116,8 +118,8 @@ ModelDef FrameBuilder::model_def() const {
     d.id = b.id;
     d.parent_id = -1;
     for (std::size_t i = 0; i < b.marker_offsets.size(); ++i) {
-      d.markers.push_back(RigidBodyMarkerDescription{b.marker_offsets[i], 0,
-                                                     "Marker" + std::to_string(i + 1)});
+      d.markers.push_back(
+          RigidBodyMarkerDescription{b.marker_offsets[i], 0, "Marker" + std::to_string(i + 1)});
     }
     def.datasets.emplace_back(std::move(d));
   }
@@ -170,8 +172,10 @@ FrameOfData FrameBuilder::next_frame(std::chrono::nanoseconds transmit_time) {
                                         static_cast<std::uint32_t>(marker_id));
       lm.position = b.tracking_valid ? p : Vec3f{};
       lm.size = 0.014F;
-      lm.params = b.tracking_valid ? static_cast<std::int16_t>(marker_flags::model_solved | marker_flags::has_model)
-                                   : static_cast<std::int16_t>(marker_flags::occluded | marker_flags::has_model);
+      lm.params =
+          b.tracking_valid
+              ? static_cast<std::int16_t>(marker_flags::model_solved | marker_flags::has_model)
+              : static_cast<std::int16_t>(marker_flags::occluded | marker_flags::has_model);
       lm.residual = b.tracking_valid ? 0.0001F : 0.0F;
       f.labeled_markers.push_back(lm);
     }

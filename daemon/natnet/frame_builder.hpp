@@ -64,12 +64,14 @@ class FrameBuilder {
   [[nodiscard]] ServerInfo server_info(std::uint16_t data_port, bool multicast,
                                        std::array<std::uint8_t, 4> group,
                                        std::string app_name = "Motive",
-                                       std::array<std::uint8_t, 4> app_version = {3, 1, 0, 0}) const;
+                                       std::array<std::uint8_t, 4> app_version = {3, 1, 0,
+                                                                                  0}) const;
   [[nodiscard]] ModelDef model_def() const;
   // The next frame, transmitted at server-clock time `transmit_time` (since the server clock's
   // epoch, i.e. tick 0). Advances the frame number.
   FrameOfData next_frame(std::chrono::nanoseconds transmit_time);
-  EncodeStatus encode_next_frame(std::chrono::nanoseconds transmit_time, std::vector<std::uint8_t>& out);
+  EncodeStatus encode_next_frame(std::chrono::nanoseconds transmit_time,
+                                 std::vector<std::uint8_t>& out);
 
   [[nodiscard]] std::uint64_t ticks(std::chrono::nanoseconds t) const;
 

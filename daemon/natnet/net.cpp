@@ -30,7 +30,8 @@ boost::asio::ip::address_v4 resolve_interface(const std::string& name) {
     return a;
   }
   if (if_nametoindex(name.c_str()) == 0) {
-    throw std::runtime_error("interface \"" + name + "\" does not exist (give its name, e.g. eth0, or an IPv4 address)");
+    throw std::runtime_error("interface \"" + name +
+                             "\" does not exist (give its name, e.g. eth0, or an IPv4 address)");
   }
   ifaddrs* list = nullptr;
   if (getifaddrs(&list) != 0) {

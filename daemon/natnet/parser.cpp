@@ -6,22 +6,38 @@ namespace hoverlink::natnet {
 
 const char* to_string(MessageId id) {
   switch (id) {
-    case MessageId::connect: return "connect";
-    case MessageId::server_info: return "server_info";
-    case MessageId::request: return "request";
-    case MessageId::response: return "response";
-    case MessageId::request_model_def: return "request_model_def";
-    case MessageId::model_def: return "model_def";
-    case MessageId::request_frame_of_data: return "request_frame_of_data";
-    case MessageId::frame_of_data: return "frame_of_data";
-    case MessageId::message_string: return "message_string";
-    case MessageId::disconnect: return "disconnect";
-    case MessageId::keep_alive: return "keep_alive";
-    case MessageId::disconnect_by_timeout: return "disconnect_by_timeout";
-    case MessageId::echo_request: return "echo_request";
-    case MessageId::echo_response: return "echo_response";
-    case MessageId::discovery: return "discovery";
-    case MessageId::unrecognized_request: return "unrecognized_request";
+    case MessageId::connect:
+      return "connect";
+    case MessageId::server_info:
+      return "server_info";
+    case MessageId::request:
+      return "request";
+    case MessageId::response:
+      return "response";
+    case MessageId::request_model_def:
+      return "request_model_def";
+    case MessageId::model_def:
+      return "model_def";
+    case MessageId::request_frame_of_data:
+      return "request_frame_of_data";
+    case MessageId::frame_of_data:
+      return "frame_of_data";
+    case MessageId::message_string:
+      return "message_string";
+    case MessageId::disconnect:
+      return "disconnect";
+    case MessageId::keep_alive:
+      return "keep_alive";
+    case MessageId::disconnect_by_timeout:
+      return "disconnect_by_timeout";
+    case MessageId::echo_request:
+      return "echo_request";
+    case MessageId::echo_response:
+      return "echo_response";
+    case MessageId::discovery:
+      return "discovery";
+    case MessageId::unrecognized_request:
+      return "unrecognized_request";
   }
   return "unknown";
 }
@@ -54,8 +70,8 @@ Result<PacketHeader> decode_header(std::span<const std::uint8_t> datagram, Decod
     return Unexpected{c.error()};
   }
   if (h.payload_bytes > c.remaining()) {
-    return Unexpected{ParseError{ErrorKind::bad_header, "header.payload_bytes", -1, size_at,
-                                 h.payload_bytes}};
+    return Unexpected{
+        ParseError{ErrorKind::bad_header, "header.payload_bytes", -1, size_at, h.payload_bytes}};
   }
   if (options.strict && h.payload_bytes < c.remaining()) {
     return Unexpected{ParseError{ErrorKind::trailing_bytes, "datagram", -1,
@@ -76,15 +92,15 @@ Result<Cursor> open_payload(std::span<const std::uint8_t> datagram, MessageId ex
     return Unexpected{h.error()};
   }
   if (h->id() != expected) {
-    return Unexpected{ParseError{ErrorKind::wrong_message, "header.message_id", -1, 0,
-                                 h->message_id}};
+    return Unexpected{
+        ParseError{ErrorKind::wrong_message, "header.message_id", -1, 0, h->message_id}};
   }
   return Cursor(datagram.subspan(kHeaderBytes, h->payload_bytes), kHeaderBytes);
 }
 
 Result<Cursor> check_version(Version v) {
-  return Unexpected{ParseError{ErrorKind::unsupported_version, "version", -1, 0,
-                               v.major * 100 + v.minor}};
+  return Unexpected{
+      ParseError{ErrorKind::unsupported_version, "version", -1, 0, v.major * 100 + v.minor}};
 }
 
 // Strict mode: nothing may follow the last field.
@@ -251,7 +267,8 @@ Result<FrameInfo> walk_frame(std::span<const std::uint8_t> datagram, Version ver
               s.set_index(i);
               const std::string_view name = s.cstring("marker_set.name");
               const std::int32_t m = s.count("marker_set.marker_count", 12);
-              const auto markers = read_array<Vec3f>(s, static_cast<std::size_t>(m), "marker_set.markers");
+              const auto markers =
+                  read_array<Vec3f>(s, static_cast<std::size_t>(m), "marker_set.markers");
               if (s.ok()) {
                 v.marker_set(name, markers);
               }
@@ -259,7 +276,8 @@ Result<FrameInfo> walk_frame(std::span<const std::uint8_t> datagram, Version ver
           });
   section(c, l, options, "frame.legacy_marker_count", "frame.legacy_markers_size", 12,
           info.legacy_markers, [&](Cursor& s, std::int32_t n) {
-            const auto markers = read_array<Vec3f>(s, static_cast<std::size_t>(n), "legacy_markers");
+            const auto markers =
+                read_array<Vec3f>(s, static_cast<std::size_t>(n), "legacy_markers");
             if (s.ok()) {
               v.legacy_markers(markers);
             }
@@ -399,7 +417,9 @@ Result<FrameInfo> scan_frame(std::span<const std::uint8_t> datagram, Version ver
 
 namespace {
 
-Vec3f at(const Vec3Array& a, std::size_t i) { return a[i]; }
+Vec3f at(const Vec3Array& a, std::size_t i) {
+  return a[i];
+}
 
 RigidBody to_rigid_body(const RigidBodyView& v) {
   RigidBody rb;
@@ -410,7 +430,8 @@ RigidBody to_rigid_body(const RigidBodyView& v) {
   rb.params = v.params;
   rb.markers.reserve(v.marker_positions.size());
   for (std::size_t i = 0; i < v.marker_positions.size(); ++i) {
-    rb.markers.push_back(RigidBodyMarker{at(v.marker_positions, i), v.marker_ids[i], v.marker_sizes[i]});
+    rb.markers.push_back(
+        RigidBodyMarker{at(v.marker_positions, i), v.marker_ids[i], v.marker_sizes[i]});
   }
   return rb;
 }
@@ -431,7 +452,9 @@ class Collector final : public FrameVisitor {
       f_.legacy_markers.push_back(markers[i]);
     }
   }
-  void rigid_body(const RigidBodyView& body) override { f_.rigid_bodies.push_back(to_rigid_body(body)); }
+  void rigid_body(const RigidBodyView& body) override {
+    f_.rigid_bodies.push_back(to_rigid_body(body));
+  }
   void skeleton(std::int32_t id, std::int32_t /*bone_count*/) override {
     f_.skeletons.emplace_back().id = id;
   }
@@ -439,9 +462,15 @@ class Collector final : public FrameVisitor {
     f_.skeletons.back().bones.push_back(to_rigid_body(bone));
   }
   void asset(std::int32_t id) override { f_.assets.emplace_back().id = id; }
-  void asset_rigid_body(const AssetRigidBody& body) override { f_.assets.back().rigid_bodies.push_back(body); }
-  void asset_marker(const AssetMarker& marker) override { f_.assets.back().markers.push_back(marker); }
-  void labeled_marker(const LabeledMarker& marker) override { f_.labeled_markers.push_back(marker); }
+  void asset_rigid_body(const AssetRigidBody& body) override {
+    f_.assets.back().rigid_bodies.push_back(body);
+  }
+  void asset_marker(const AssetMarker& marker) override {
+    f_.assets.back().markers.push_back(marker);
+  }
+  void labeled_marker(const LabeledMarker& marker) override {
+    f_.labeled_markers.push_back(marker);
+  }
   void analog_device(bool force_plate, std::int32_t id, std::int32_t /*channels*/) override {
     current_ = &(force_plate ? f_.force_plates : f_.devices).emplace_back();
     current_->id = id;
@@ -476,7 +505,8 @@ Result<FrameOfData> decode_frame(std::span<const std::uint8_t> datagram, Version
 
 // ---- SERVERINFO ---------------------------------------------------------------------------------
 
-Result<ServerInfo> decode_server_info(std::span<const std::uint8_t> datagram, DecodeOptions options) {
+Result<ServerInfo> decode_server_info(std::span<const std::uint8_t> datagram,
+                                      DecodeOptions options) {
   auto opened = open_payload(datagram, MessageId::server_info, options);
   if (!opened) {
     return Unexpected{opened.error()};
@@ -515,7 +545,9 @@ Result<ServerInfo> decode_server_info(std::span<const std::uint8_t> datagram, De
 
 namespace {
 
-std::string str(Cursor& c, const char* field) { return std::string(c.cstring(field)); }
+std::string str(Cursor& c, const char* field) {
+  return std::string(c.cstring(field));
+}
 
 RigidBodyDescription read_rigid_body_description(Cursor& c, const Layout& l) {
   RigidBodyDescription d;
@@ -529,8 +561,10 @@ RigidBodyDescription read_rigid_body_description(Cursor& c, const Layout& l) {
   if (l.description_markers()) {
     const std::size_t per = 12 + 4 + (l.description_marker_names() ? 1 : 0);
     const std::int32_t n = c.count("rigid_body_description.marker_count", per);
-    const auto offsets = read_array<Vec3f>(c, static_cast<std::size_t>(n), "rigid_body_description.marker_offsets");
-    const auto labels = read_array<std::int32_t>(c, static_cast<std::size_t>(n), "rigid_body_description.marker_labels");
+    const auto offsets =
+        read_array<Vec3f>(c, static_cast<std::size_t>(n), "rigid_body_description.marker_offsets");
+    const auto labels = read_array<std::int32_t>(c, static_cast<std::size_t>(n),
+                                                 "rigid_body_description.marker_labels");
     if (!c.ok()) {
       return d;
     }
@@ -580,7 +614,8 @@ bool read_dataset(Cursor& c, const Layout& l, std::int32_t type, Dataset& out) {
       SkeletonDescription d;
       d.name = str(c, "skeleton_description.name");
       d.id = c.i32("skeleton_description.id");
-      const std::int32_t n = c.count("skeleton_description.bone_count", min_rigid_body_description_bytes(l));
+      const std::int32_t n =
+          c.count("skeleton_description.bone_count", min_rigid_body_description_bytes(l));
       for (std::int32_t i = 0; i < n && c.ok(); ++i) {
         d.bones.push_back(read_rigid_body_description(c, l));
       }
@@ -620,8 +655,8 @@ bool read_dataset(Cursor& c, const Layout& l, std::int32_t type, Dataset& out) {
       d.serial_number = str(c, "device_description.serial_number");
       d.device_type = c.i32("device_description.device_type");
       d.channel_data_type = c.i32("device_description.channel_data_type");
-      d.channel_names = read_names(c, "device_description.channel_count",
-                                   "device_description.channel_name");
+      d.channel_names =
+          read_names(c, "device_description.channel_count", "device_description.channel_name");
       out = std::move(d);
       return true;
     }
@@ -638,7 +673,8 @@ bool read_dataset(Cursor& c, const Layout& l, std::int32_t type, Dataset& out) {
       d.name = str(c, "asset_description.name");
       d.type = c.i32("asset_description.type");
       d.id = c.i32("asset_description.id");
-      const std::int32_t bodies = c.count("asset_description.rigid_body_count", min_rigid_body_description_bytes(l));
+      const std::int32_t bodies =
+          c.count("asset_description.rigid_body_count", min_rigid_body_description_bytes(l));
       for (std::int32_t i = 0; i < bodies && c.ok(); ++i) {
         d.rigid_bodies.push_back(read_rigid_body_description(c, l));
       }

@@ -71,7 +71,9 @@ struct RigidBodyView {
   FloatArray marker_sizes;
   float mean_error = 0;
   std::int16_t params = 0;
-  [[nodiscard]] bool tracking_valid() const { return (params & rigid_body_flags::tracking_valid) != 0; }
+  [[nodiscard]] bool tracking_valid() const {
+    return (params & rigid_body_flags::tracking_valid) != 0;
+  }
 };
 
 // What a validated frame holds, without its elements.
@@ -99,7 +101,8 @@ class FrameVisitor {
   virtual void asset_marker(const AssetMarker& /*marker*/) {}
   virtual void labeled_marker(const LabeledMarker& /*marker*/) {}
   // An analog device (force plate when force_plate, else a device), then its channels.
-  virtual void analog_device(bool /*force_plate*/, std::int32_t /*id*/, std::int32_t /*channels*/) {}
+  virtual void analog_device(bool /*force_plate*/, std::int32_t /*id*/, std::int32_t /*channels*/) {
+  }
   virtual void analog_channel(FloatArray /*samples*/) {}
 };
 

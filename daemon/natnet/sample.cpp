@@ -6,9 +6,12 @@ namespace hoverlink::natnet {
 
 const char* to_string(LatencySource s) {
   switch (s) {
-    case LatencySource::high_res_ticks: return "high_res_ticks";
-    case LatencySource::latency_field: return "latency_field";
-    case LatencySource::none: return "none";
+    case LatencySource::high_res_ticks:
+      return "high_res_ticks";
+    case LatencySource::latency_field:
+      return "latency_field";
+    case LatencySource::none:
+      return "none";
   }
   return "none";
 }
@@ -50,7 +53,8 @@ ExposureTime map_exposure_time(const FrameSuffix& s, Version version, std::uint6
     if (!(latency_s >= 0.0 && latency_s <= 0.5)) {  // also rejects NaN
       return t;
     }
-    t.system_latency = std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(latency_s * 1e9)));
+    t.system_latency =
+        std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(latency_s * 1e9)));
     t.source = LatencySource::latency_field;
   }
   t.mid_exposure = received - t.system_latency;
@@ -66,8 +70,9 @@ bool tracking_valid(const RigidBodyView& body, Version version) {
   return n2 > 0.8F && n2 < 1.2F;
 }
 
-RigidBodySample make_sample(const RigidBodyView& body, const FrameInfo& frame, std::string_view name,
-                            const ExposureTime& time, std::chrono::steady_clock::time_point received) {
+RigidBodySample make_sample(const RigidBodyView& body, const FrameInfo& frame,
+                            std::string_view name, const ExposureTime& time,
+                            std::chrono::steady_clock::time_point received) {
   RigidBodySample s;
   s.id = body.id;
   s.name = name;

@@ -82,12 +82,14 @@ inline constexpr std::int16_t tracking_valid = 0x01;
 
 struct RigidBody {
   std::int32_t id = 0;
-  Vec3f position;       // m
-  Quatf orientation;    // qx, qy, qz, qw
+  Vec3f position;                        // m
+  Quatf orientation;                     // qx, qy, qz, qw
   std::vector<RigidBodyMarker> markers;  // before 3.0
-  float mean_error = 0;  // m
-  std::int16_t params = 0;  // 2.6+: bit 0x01 tracking valid
-  [[nodiscard]] bool tracking_valid() const { return (params & rigid_body_flags::tracking_valid) != 0; }
+  float mean_error = 0;                  // m
+  std::int16_t params = 0;               // 2.6+: bit 0x01 tracking valid
+  [[nodiscard]] bool tracking_valid() const {
+    return (params & rigid_body_flags::tracking_valid) != 0;
+  }
   bool operator==(const RigidBody&) const = default;
 };
 
@@ -135,7 +137,9 @@ struct LabeledMarker {
   float size = 0;
   std::int16_t params = 0;  // 2.6+, marker_flags
   float residual = 0;       // 3.0+
-  [[nodiscard]] std::int32_t model_id() const { return static_cast<std::int32_t>(static_cast<std::uint32_t>(id) >> 16); }
+  [[nodiscard]] std::int32_t model_id() const {
+    return static_cast<std::int32_t>(static_cast<std::uint32_t>(id) >> 16);
+  }
   [[nodiscard]] std::int32_t marker_id() const { return id & 0xFFFF; }
   bool operator==(const LabeledMarker&) const = default;
 };
@@ -214,7 +218,7 @@ struct RigidBodyDescription {
   std::int32_t id = 0;
   std::int32_t parent_id = -1;
   Vec3f offset;
-  Quatf rotation_offset;  // 4.2+
+  Quatf rotation_offset;                            // 4.2+
   std::vector<RigidBodyMarkerDescription> markers;  // 3.0+
   bool operator==(const RigidBodyDescription&) const = default;
 };

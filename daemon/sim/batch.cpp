@@ -54,7 +54,9 @@ std::size_t column_index(const std::string& name) {
   return static_cast<std::size_t>(it - cols.begin());
 }
 
-nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+nlohmann::json vec_json(const Eigen::Vector3d& v) {
+  return {v.x(), v.y(), v.z()};
+}
 
 nlohmann::json direction_json(const LinkDirectionStats& s) {
   return {{"writes", s.writes},
@@ -131,7 +133,8 @@ void ErrorStats::add(const Eigen::Vector3d& e) {
 }
 
 Eigen::Vector3d ErrorStats::mean() const {
-  return samples == 0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(sum / static_cast<double>(samples));
+  return samples == 0 ? Eigen::Vector3d::Zero()
+                      : Eigen::Vector3d(sum / static_cast<double>(samples));
 }
 
 Eigen::Vector3d ErrorStats::rms() const {
@@ -144,12 +147,8 @@ double ErrorStats::rms_norm() const {
 }
 
 nlohmann::json ErrorStats::to_json() const {
-  return {{"samples", samples},
-          {"mean_m", vec_json(mean())},
-          {"rms_m", vec_json(rms())},
-          {"rms_3d_m", rms_norm()},
-          {"max_abs_m", vec_json(max_abs)},
-          {"max_3d_m", max_norm}};
+  return {{"samples", samples},     {"mean_m", vec_json(mean())},     {"rms_m", vec_json(rms())},
+          {"rms_3d_m", rms_norm()}, {"max_abs_m", vec_json(max_abs)}, {"max_3d_m", max_norm}};
 }
 
 // ---- the runner ---------------------------------------------------------------------------------
@@ -160,7 +159,8 @@ BatchRunner::BatchRunner(BatchSetup setup)
       vehicle_(setup_.vehicle, setup_.sim, setup_.scenario.faults, sim_key(setup_.sim.seed).data(),
                sim_boot_id(setup_.sim.seed)),
       core_(setup_.flight),
-      link_(ground_link_config(setup_), [this] { return static_cast<std::uint32_t>(nonce_rng_()); }),
+      link_(ground_link_config(setup_),
+            [this] { return static_cast<std::uint32_t>(nonce_rng_()); }),
       bridge_(setup_.scenario.natnet_version, setup_.flight.estimation.motive_up, 1, "quad") {
   sink_ = [this](std::span<const std::uint8_t> frame) {
     vehicle_.uplink_write(now_s_, frame);
@@ -268,9 +268,10 @@ void BatchRunner::control_step(double t_s) {
     ++effort_.steps;
     effort_.sum_u2_T += u * u * T;
     effort_.sum_du2_T += du * du * T;
-    effort_.sum_tau2_T += (static_cast<double>(result.command->tau_phi) * result.command->tau_phi +
-                           static_cast<double>(result.command->tau_theta) * result.command->tau_theta) *
-                          T;
+    effort_.sum_tau2_T +=
+        (static_cast<double>(result.command->tau_phi) * result.command->tau_phi +
+         static_cast<double>(result.command->tau_theta) * result.command->tau_theta) *
+        T;
   }
   write_row(t_s, result);
   drain_core_events(t_s);
@@ -280,7 +281,8 @@ void BatchRunner::write_row(double t_s, const ground::StepResult& result) {
   const auto& ground_row = core_.last_row();
   const World& w = vehicle_.world();
   const Pose truth = interpolate_pose(w.previous_state(), w.state(), t_s);
-  const Eigen::Vector3d pivot = truth.position_m + truth.attitude * vehicle_.mocap().pivot_offset_body_m();
+  const Eigen::Vector3d pivot =
+      truth.position_m + truth.attitude * vehicle_.mocap().pivot_offset_body_m();
   const auto angles = estimation::angles_from_quaternion(truth.attitude);
 
   // Tracking statistics: true pivot against the reference, while the controller flies.
@@ -302,8 +304,9 @@ void BatchRunner::write_row(double t_s, const ground::StepResult& result) {
       }
     }
     flew_ = true;
-    max_tilt_rad_ = std::max(max_tilt_rad_, std::acos(std::clamp(
-                                                (truth.attitude * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)));
+    max_tilt_rad_ =
+        std::max(max_tilt_rad_,
+                 std::acos(std::clamp((truth.attitude * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)));
   }
   max_height_m_ = std::max(max_height_m_, pivot.z());
   if (!log_) {
@@ -314,17 +317,34 @@ void BatchRunner::write_row(double t_s, const ground::StepResult& result) {
   const auto& energy = vehicle_.energy();
   row_.assign(ground_row.begin(), ground_row.end());
   const Eigen::Vector3d& wind = w.wind();
-  const double extra[] = {
-      pivot.x(), pivot.y(), pivot.z(),
-      truth.velocity_m_s.x(), truth.velocity_m_s.y(), truth.velocity_m_s.z(),
-      angles.phi, angles.theta, angles.psi,
-      truth.body_rate_rad_s.x(), truth.body_rate_rad_s.y(), truth.body_rate_rad_s.z(),
-      wind.x(), wind.y(), wind.z(),
-      out.rotor_thrust_N[0], out.rotor_thrust_N[1], out.rotor_thrust_N[2], out.rotor_thrust_N[3],
-      out.shaft_power_W, out.battery_current_A, out.battery_voltage_V,
-      static_cast<double>(shim.state), static_cast<double>(shim.reason),
-      w.plant().on_ground() ? 1.0 : 0.0,
-      energy.mechanical_energy_J, energy.shaft_energy_J, energy.electrical_energy_J};
+  const double extra[] = {pivot.x(),
+                          pivot.y(),
+                          pivot.z(),
+                          truth.velocity_m_s.x(),
+                          truth.velocity_m_s.y(),
+                          truth.velocity_m_s.z(),
+                          angles.phi,
+                          angles.theta,
+                          angles.psi,
+                          truth.body_rate_rad_s.x(),
+                          truth.body_rate_rad_s.y(),
+                          truth.body_rate_rad_s.z(),
+                          wind.x(),
+                          wind.y(),
+                          wind.z(),
+                          out.rotor_thrust_N[0],
+                          out.rotor_thrust_N[1],
+                          out.rotor_thrust_N[2],
+                          out.rotor_thrust_N[3],
+                          out.shaft_power_W,
+                          out.battery_current_A,
+                          out.battery_voltage_V,
+                          static_cast<double>(shim.state),
+                          static_cast<double>(shim.reason),
+                          w.plant().on_ground() ? 1.0 : 0.0,
+                          energy.mechanical_energy_J,
+                          energy.shaft_energy_J,
+                          energy.electrical_energy_J};
   static_assert(sizeof(extra) / sizeof(extra[0]) == 28);
   row_.insert(row_.end(), std::begin(extra), std::end(extra));
   log_->row(t_s, row_);
@@ -439,7 +459,8 @@ void BatchRunner::perform(const Action& a, double t_s) {
       break;
     }
   }
-  record(t_s, fmt::format("operator {}: {}{}", to_string(a.kind), r.ok ? "" : "REFUSED: ", r.message));
+  record(t_s,
+         fmt::format("operator {}: {}{}", to_string(a.kind), r.ok ? "" : "REFUSED: ", r.message));
   drain_core_events(t_s);
 }
 
@@ -615,8 +636,8 @@ BatchResult BatchRunner::run(const std::string& csv_path) {
     result.csv_path = csv_path;
   }
   const double dt = vehicle_.step_s();
-  const auto steps = static_cast<std::uint64_t>(
-      std::llround((setup_.scenario.duration_s - vehicle_.time()) / dt));
+  const auto steps =
+      static_cast<std::uint64_t>(std::llround((setup_.scenario.duration_s - vehicle_.time()) / dt));
   for (std::uint64_t k = 0; k < steps; ++k) {
     step();
   }
@@ -636,7 +657,8 @@ BatchResult BatchRunner::run(const std::string& csv_path) {
 }
 
 std::string batch_log_stem(const BatchSetup& setup) {
-  std::string stem = setup.scenario.name + "-" + control::to_string(setup.flight.control.controller);
+  std::string stem =
+      setup.scenario.name + "-" + control::to_string(setup.flight.control.controller);
   if (setup.flight.estimation.filter != estimation::FilterKind::kalman) {
     stem += std::string("-") + estimation::to_string(setup.flight.estimation.filter);
   }
@@ -668,20 +690,24 @@ std::string format_summary(const nlohmann::json& s) {
                      s["estimator_filter"].get<std::string>(), s["seed"].get<std::uint64_t>(),
                      s["natnet_version"].get<std::string>());
   const auto& o = s["outcome"];
-  out += fmt::format("outcome: vehicle {} ({}), ground {}, airborne {:.1f} s, max height {:.3f} m, "
-                     "max tilt {:.1f} deg\n",
-                     o["vehicle_state"].get<std::string>(), o["vehicle_reason"].get<std::string>(),
-                     o["ground_mode"].get<std::string>(), o["airborne_s"].get<double>(),
-                     o["max_height_m"].get<double>(), o["max_tilt_deg"].get<double>());
-  out += "tracking (true pivot - reference), mm:            mean (x, y, z)               rms (x, y, z)      "
-         "          max |e| (x, y, z)\n";
+  out += fmt::format(
+      "outcome: vehicle {} ({}), ground {}, airborne {:.1f} s, max height {:.3f} m, "
+      "max tilt {:.1f} deg\n",
+      o["vehicle_state"].get<std::string>(), o["vehicle_reason"].get<std::string>(),
+      o["ground_mode"].get<std::string>(), o["airborne_s"].get<double>(),
+      o["max_height_m"].get<double>(), o["max_tilt_deg"].get<double>());
+  out +=
+      "tracking (true pivot - reference), mm:            mean (x, y, z)               rms (x, y, "
+      "z)      "
+      "          max |e| (x, y, z)\n";
   auto line = [&](const std::string& name, const nlohmann::json& st) {
     if (st["samples"].get<std::uint64_t>() == 0) {
       out += fmt::format("  {:<22} no samples\n", name);
       return;
     }
-    out += fmt::format("  {:<22} {:>5} steps  {}  {}  {}\n", name, st["samples"].get<std::uint64_t>(),
-                       v3(st["mean_m"], 1e3), v3(st["rms_m"], 1e3), v3(st["max_abs_m"], 1e3));
+    out +=
+        fmt::format("  {:<22} {:>5} steps  {}  {}  {}\n", name, st["samples"].get<std::uint64_t>(),
+                    v3(st["mean_m"], 1e3), v3(st["rms_m"], 1e3), v3(st["max_abs_m"], 1e3));
   };
   for (const auto& [name, st] : s["tracking"]["phases"].items()) {
     line("phase " + name, st);
@@ -697,22 +723,24 @@ std::string format_summary(const nlohmann::json& s) {
       e["paper_metric"]["integral_J_s"].get<double>(), e["paper_metric"]["mean_J"].get<double>(),
       e["control_effort"]["sum_u2_T_N2s"].get<double>(),
       e["control_effort"]["sum_u_minus_mg_2_T_N2s"].get<double>(),
-      e["control_effort"]["sum_tau2_T_rad2_s3"].get<double>(), e["rotor_shaft_energy_J"].get<double>(),
-      e["electrical_energy_J"].get<double>(), e["charge_used_mAh"].get<double>());
+      e["control_effort"]["sum_tau2_T_rad2_s3"].get<double>(),
+      e["rotor_shaft_energy_J"].get<double>(), e["electrical_energy_J"].get<double>(),
+      e["charge_used_mAh"].get<double>());
   const auto& g = s["link"]["ground"];
-  out += fmt::format("link: {} commands, {} telemetry, rtt mean {:.1f} ms max {:.1f} ms, loss up {:.4f} "
-                     "down {:.4f}, crc failures {}\n",
-                     g["commands_sent"].get<std::uint64_t>(), g["telemetry_received"].get<std::uint64_t>(),
-                     g["rtt_mean_ms"].get<double>(), g["rtt_max_ms"].get<double>(),
-                     g["uplink_loss"].get<double>(), g["downlink_loss"].get<double>(),
-                     g["rx_crc_failures"].get<std::uint64_t>());
+  out += fmt::format(
+      "link: {} commands, {} telemetry, rtt mean {:.1f} ms max {:.1f} ms, loss up {:.4f} "
+      "down {:.4f}, crc failures {}\n",
+      g["commands_sent"].get<std::uint64_t>(), g["telemetry_received"].get<std::uint64_t>(),
+      g["rtt_mean_ms"].get<double>(), g["rtt_max_ms"].get<double>(), g["uplink_loss"].get<double>(),
+      g["downlink_loss"].get<double>(), g["rx_crc_failures"].get<std::uint64_t>());
   if (s.contains("speed")) {
     const auto& sp = s["speed"];
-    out += fmt::format("speed: {:.1f} s simulated in {:.3f} s wall ({:.0f}x real time), {:.3f} s CPU "
-                       "({:.0f}x); setup (controller design) {:.3f} s\n",
-                       s["simulated_s"].get<double>(), sp["wall_s"].get<double>(),
-                       sp["real_time_factor"].get<double>(), sp.value("cpu_s", 0.0),
-                       sp.value("real_time_factor_cpu", 0.0), sp.value("setup_s", 0.0));
+    out += fmt::format(
+        "speed: {:.1f} s simulated in {:.3f} s wall ({:.0f}x real time), {:.3f} s CPU "
+        "({:.0f}x); setup (controller design) {:.3f} s\n",
+        s["simulated_s"].get<double>(), sp["wall_s"].get<double>(),
+        sp["real_time_factor"].get<double>(), sp.value("cpu_s", 0.0),
+        sp.value("real_time_factor_cpu", 0.0), sp.value("setup_s", 0.0));
   }
   return out;
 }

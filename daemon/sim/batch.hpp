@@ -59,10 +59,10 @@ struct ErrorStats {
 };
 
 struct ControlEffort {
-  std::uint64_t steps = 0;            // control steps that ran the controller
-  double sum_u2_T = 0.0;              // sum of u_k^2 T (N^2 s)
-  double sum_du2_T = 0.0;             // sum of (u_k - m g)^2 T (N^2 s)
-  double sum_tau2_T = 0.0;            // sum of (tau_phi^2 + tau_theta^2) T (rad^2/s^3)
+  std::uint64_t steps = 0;  // control steps that ran the controller
+  double sum_u2_T = 0.0;    // sum of u_k^2 T (N^2 s)
+  double sum_du2_T = 0.0;   // sum of (u_k - m g)^2 T (N^2 s)
+  double sum_tau2_T = 0.0;  // sum of (tau_phi^2 + tau_theta^2) T (rad^2/s^3)
 };
 
 struct BatchEvent {

@@ -18,8 +18,8 @@ std::array<double, 3> three_or(ConfigReader& r, std::string_view key, std::array
 
 std::array<double, 3> three_deg_or(ConfigReader& r, std::string_view key,
                                    std::array<double, 3> fb_rad, Range range_deg) {
-  const auto deg = three_or(r, key, {fb_rad[0] / kDeg, fb_rad[1] / kDeg, fb_rad[2] / kDeg},
-                            range_deg);
+  const auto deg =
+      three_or(r, key, {fb_rad[0] / kDeg, fb_rad[1] / kDeg, fb_rad[2] / kDeg}, range_deg);
   return {deg[0] * kDeg, deg[1] * kDeg, deg[2] * kDeg};
 }
 
@@ -49,11 +49,10 @@ InitialConfig parse_initial(ConfigReader r) {
 GroundConfig parse_ground(ConfigReader r) {
   GroundConfig c;
   c.enabled = r.boolean_or("enabled", c.enabled);
-  c.natural_frequency_hz = r.number_or("natural_frequency_hz", c.natural_frequency_hz,
-                                       {1, 200, "Hz"});
+  c.natural_frequency_hz =
+      r.number_or("natural_frequency_hz", c.natural_frequency_hz, {1, 200, "Hz"});
   c.damping_ratio = r.number_or("damping_ratio", c.damping_ratio, {0, 5, ""});
-  c.friction_coefficient =
-      r.number_or("friction_coefficient", c.friction_coefficient, {0, 5, ""});
+  c.friction_coefficient = r.number_or("friction_coefficient", c.friction_coefficient, {0, 5, ""});
   c.liftoff_debounce_s = r.number_or("liftoff_debounce_s", c.liftoff_debounce_s, {0, 1, "s"});
   c.ground_effect = r.boolean_or("ground_effect", c.ground_effect);
   r.finish();

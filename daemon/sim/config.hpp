@@ -47,8 +47,8 @@ struct GroundConfig {
 
 struct CrosswindConfig {
   bool enabled = true;
-  double speed_m_s = 4.3;      // the paper's fan
-  TimeWindow window{50, 150};  // the paper: from 50 s to 150 s
+  double speed_m_s = 4.3;       // the paper's fan
+  TimeWindow window{50, 150};   // the paper: from 50 s to 150 s
   double blows_toward_rad = 0;  // direction the air moves, from +x toward +y (0: toward +x)
   double ramp_s = 0;            // linear ramp at both ends of the window (fan spin-up/down)
 };
@@ -64,11 +64,11 @@ enum class TurbulenceModel {
 
 struct TurbulenceConfig {
   TurbulenceModel model = TurbulenceModel::kRelative;
-  std::array<double, 3> intensity{0.1, 0.1, 0.1};         // relative model: u, v, w
-  std::array<double, 3> scale_length_m{0.5, 0.5, 0.5};    // relative model: L_u, L_v, L_w
-  double altitude_m = 3.048;             // MIL model reference altitude (clamped to 10..1000 ft)
-  std::optional<double> w20_m_s;         // MIL model: wind at 20 ft; absent: the mean wind speed
-  double airspeed_floor_m_s = 0.5;       // Taylor's frozen-field speed never below this
+  std::array<double, 3> intensity{0.1, 0.1, 0.1};       // relative model: u, v, w
+  std::array<double, 3> scale_length_m{0.5, 0.5, 0.5};  // relative model: L_u, L_v, L_w
+  double altitude_m = 3.048;        // MIL model reference altitude (clamped to 10..1000 ft)
+  std::optional<double> w20_m_s;    // MIL model: wind at 20 ft; absent: the mean wind speed
+  double airspeed_floor_m_s = 0.5;  // Taylor's frozen-field speed never below this
   // The filters are stepped (exactly) at this rate and held in between: the turbulence
   // bandwidth V/L is a few Hz, so the plant rate would only cost time.
   double update_rate_hz = 200;
@@ -85,32 +85,31 @@ struct ImuConfig {
   double rate_hz = 200;
   double latency_s = 0.0;  // from sample time to availability to the shim
   // Rate gyro: white noise density, bias random walk, initial bias (1 sigma per axis).
-  double gyro_noise_density_rad_s_rthz = 5.24e-4;   // 0.03 deg/s/sqrt(Hz)
+  double gyro_noise_density_rad_s_rthz = 5.24e-4;  // 0.03 deg/s/sqrt(Hz)
   double gyro_bias_random_walk_rad_s_rts = 1.0e-5;
-  double gyro_bias_initial_rad_s = 8.7e-4;           // 0.05 deg/s
+  double gyro_bias_initial_rad_s = 8.7e-4;  // 0.05 deg/s
   // Accelerometer (specific force).
-  double accel_noise_density_m_s2_rthz = 7.85e-4;   // 80 ug/sqrt(Hz)
+  double accel_noise_density_m_s2_rthz = 7.85e-4;  // 80 ug/sqrt(Hz)
   double accel_bias_random_walk_m_s2_rts = 1.0e-4;
   double accel_bias_initial_m_s2 = 0.01;
   // Attitude output (phi, theta, psi): white noise per sample and a slowly wandering bias
   // (first-order Gauss-Markov with this sigma and time constant).
   std::array<double, 3> angle_noise_rad{0.05 * kDegToRad, 0.05 * kDegToRad, 0.1 * kDegToRad};
-  std::array<double, 3> angle_bias_sigma_rad{0.25 * kDegToRad, 0.25 * kDegToRad,
-                                             1.0 * kDegToRad};
+  std::array<double, 3> angle_bias_sigma_rad{0.25 * kDegToRad, 0.25 * kDegToRad, 1.0 * kDegToRad};
   double angle_bias_time_constant_s = 30.0;
 };
 
 struct MocapConfig {
   double rate_hz = 100;
-  double phase_s = 0.0;             // first mid-exposure time
-  double latency_s = 0.006;         // mid-exposure to delivery
-  double latency_jitter_s = 0.0005;  // uniform on [0, jitter)
-  double position_noise_m = 0.0005;           // 1 sigma per axis
+  double phase_s = 0.0;                            // first mid-exposure time
+  double latency_s = 0.006;                        // mid-exposure to delivery
+  double latency_jitter_s = 0.0005;                // uniform on [0, jitter)
+  double position_noise_m = 0.0005;                // 1 sigma per axis
   double orientation_noise_rad = 0.2 * kDegToRad;  // 1 sigma per axis (small rotation)
-  double dropout_probability = 0.0;           // frame not delivered at all
-  std::vector<TimeWindow> occlusions;         // tracking-invalid windows
-  double random_occlusion_rate_hz = 0.0;      // random tracking-invalid episodes ...
-  double random_occlusion_mean_s = 0.2;       // ... with exponential durations of this mean
+  double dropout_probability = 0.0;                // frame not delivered at all
+  std::vector<TimeWindow> occlusions;              // tracking-invalid windows
+  double random_occlusion_rate_hz = 0.0;           // random tracking-invalid episodes ...
+  double random_occlusion_mean_s = 0.2;            // ... with exponential durations of this mean
   // Rigid-body pivot in the body frame relative to the centre of gravity. Absent: on the floor
   // plane under the centre of gravity, (0, 0, -cg_height), so that z = 0 on the ground.
   std::optional<std::array<double, 3>> pivot_offset_body_m;
@@ -144,10 +143,10 @@ struct LinkFaults {
 
 // XBee Pro S1 (802.15.4) in transparent mode.
 struct XbeeConfig {
-  int ro_chars = 3;               // packetization timeout, in character times of silence
-  int max_packet_bytes = 100;     // RF payload per packet
-  int input_buffer_bytes = 202;   // DIN buffer: overflow drops bytes (counted)
-  int output_buffer_bytes = 202;  // DOUT buffer on the receiving module
+  int ro_chars = 3;                      // packetization timeout, in character times of silence
+  int max_packet_bytes = 100;            // RF payload per packet
+  int input_buffer_bytes = 202;          // DIN buffer: overflow drops bytes (counted)
+  int output_buffer_bytes = 202;         // DOUT buffer on the receiving module
   double processing_latency_s = 0.0005;  // module firmware, serial -> RF start
   double rf_bit_rate = 250000;
   int rf_overhead_bytes = 17;  // PHY (6) + MAC header and FCS (11, 16-bit addresses)

@@ -9,8 +9,7 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 }
 
-LinkDirection::LinkDirection(const LinkConfig& config, const LinkFaults& faults,
-                             std::uint64_t seed)
+LinkDirection::LinkDirection(const LinkConfig& config, const LinkFaults& faults, std::uint64_t seed)
     : config_(config),
       faults_(faults),
       rng_(seed),

@@ -90,17 +90,17 @@ class LinkDirection {
   bool byte_faults_;  // any per-byte fault configured (else no draws per delivered byte)
 
   double now_s_ = 0;
-  double next_event_s_ = 0;        // earliest pending event (cached; the state alone sets it)
-  double uart_free_s_ = 0;         // sending UART idle from
-  std::deque<TimedByte> din_;      // bytes on their way into the sending module
+  double next_event_s_ = 0;            // earliest pending event (cached; the state alone sets it)
+  double uart_free_s_ = 0;             // sending UART idle from
+  std::deque<TimedByte> din_;          // bytes on their way into the sending module
   std::vector<std::uint8_t> pending_;  // the packet being gathered
   double last_din_s_ = 0;
   int buffer_used_ = 0;
   std::deque<Packet> packets_;  // closed, awaiting the radio
   std::optional<InFlight> in_flight_;
   double radio_free_s_ = 0;
-  double dout_free_s_ = 0;       // receiving UART idle from
-  std::deque<TimedByte> dout_;   // scheduled output, not yet handed out
+  double dout_free_s_ = 0;      // receiving UART idle from
+  std::deque<TimedByte> dout_;  // scheduled output, not yet handed out
   LinkDirectionStats stats_;
 };
 

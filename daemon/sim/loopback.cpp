@@ -28,14 +28,16 @@ LoopbackConfig parse_loopback_config(ConfigReader& r) {
     auto n = r.child_or_empty("natnet");
     auto& e = c.natnet;
     e.address = n.string_or("address", e.address);
-    e.command_port = static_cast<std::uint16_t>(n.integer_or("command_port", e.command_port, 0, 65535));
+    e.command_port =
+        static_cast<std::uint16_t>(n.integer_or("command_port", e.command_port, 0, 65535));
     e.data_port = static_cast<std::uint16_t>(n.integer_or("data_port", e.data_port, 1, 65535));
     e.multicast = n.choice_or("transport", "multicast", {"multicast", "unicast"}) == "multicast";
     e.multicast_group = n.string_or("multicast_group", e.multicast_group);
     const std::string version = n.string_or("version", "4.1");
     const auto v = natnet::Version::parse(version);
     if (!v || !v->supported()) {
-      throw n.error_at("version", "\"" + version + "\" is not a supported NatNet version (2.5 to 4.x)");
+      throw n.error_at("version",
+                       "\"" + version + "\" is not a supported NatNet version (2.5 to 4.x)");
     }
     e.version = *v;
     e.rate_hz = 0;  // paced by the simulation's camera frames
@@ -53,8 +55,9 @@ LoopbackConfig parse_loopback_config(ConfigReader& r) {
   if (auth == "required") {
     const std::string file = r.string_or("key_file", "");
     if (file.empty()) {
-      throw r.error_at("key_file", "required when auth is \"required\" (the same key file as the "
-                                   "daemon's link.key_file), or set auth to \"insecure-no-key\"");
+      throw r.error_at("key_file",
+                       "required when auth is \"required\" (the same key file as the "
+                       "daemon's link.key_file), or set auth to \"insecure-no-key\"");
     }
     try {
       c.key = link::load_key_file(file);
@@ -99,7 +102,9 @@ LoopbackSim::~LoopbackSim() {
   stop();
 }
 
-std::uint16_t LoopbackSim::natnet_command_port() const { return emulator_->command_port(); }
+std::uint16_t LoopbackSim::natnet_command_port() const {
+  return emulator_->command_port();
+}
 
 const std::string& LoopbackSim::pty_slave_path() const {
   static const std::string kNone;
@@ -231,8 +236,8 @@ void LoopbackSim::start_read() {
     return;
   }
   master_->async_read_some(
-      asio::buffer(read_buffer_), [this, alive = alive_](const boost::system::error_code& ec,
-                                                         std::size_t n) {
+      asio::buffer(read_buffer_),
+      [this, alive = alive_](const boost::system::error_code& ec, std::size_t n) {
         if (!*alive || !running_) {
           return;
         }

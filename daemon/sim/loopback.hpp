@@ -37,26 +37,26 @@ struct LoopbackConfig {
   estimation::MotiveUpAxis up_axis = estimation::MotiveUpAxis::y;  // Motive's streaming axes
   std::int32_t rigid_body_id = 1;
   std::string rigid_body_name = "quad";
-  protocol::Key key{};     // the vehicle's link key (must match the daemon's)
-  bool insecure = false;   // the all-zero key, explicitly
-  double tick_s = 0.001;   // real-time timer period
+  protocol::Key key{};    // the vehicle's link key (must match the daemon's)
+  bool insecure = false;  // the all-zero key, explicitly
+  double tick_s = 0.001;  // real-time timer period
   std::size_t max_downlink_backlog_bytes = 4096;  // the daemon not reading: older bytes dropped
 };
 
 // Keys: pty_link, natnet {address, command_port, data_port, transport ("multicast" |
-// "unicast"), multicast_group, version, up_axis ("y" | "z")}, rigid_body {id, name}, auth ("required" |
-// "insecure-no-key"), key_file, tick_s. Unknown keys are errors.
+// "unicast"), multicast_group, version, up_axis ("y" | "z")}, rigid_body {id, name}, auth
+// ("required" | "insecure-no-key"), key_file, tick_s. Unknown keys are errors.
 [[nodiscard]] LoopbackConfig parse_loopback_config(ConfigReader& section);
 [[nodiscard]] LoopbackConfig load_loopback_config(const std::string& file_path);
 
 struct LoopbackStats {
   std::uint64_t ticks = 0;
-  std::uint64_t late_ticks = 0;          // ticks that had to run more than one plant step
+  std::uint64_t late_ticks = 0;  // ticks that had to run more than one plant step
   std::uint64_t max_catch_up_steps = 0;
-  double max_lag_s = 0.0;                // wall time ahead of virtual time at a tick (before stepping)
+  double max_lag_s = 0.0;  // wall time ahead of virtual time at a tick (before stepping)
   std::uint64_t mocap_frames_published = 0;
-  std::uint64_t uplink_bytes = 0;        // read from the daemon
-  std::uint64_t downlink_bytes = 0;      // written to the daemon
+  std::uint64_t uplink_bytes = 0;            // read from the daemon
+  std::uint64_t downlink_bytes = 0;          // written to the daemon
   std::uint64_t downlink_bytes_dropped = 0;  // the daemon did not read
   std::uint64_t pty_errors = 0;
 };

@@ -11,7 +11,9 @@ std::chrono::nanoseconds to_duration(double t_s) {
   return std::chrono::nanoseconds(static_cast<std::int64_t>(std::llround(t_s * 1e9)));
 }
 
-double to_seconds(std::chrono::nanoseconds d) { return static_cast<double>(d.count()) * 1e-9; }
+double to_seconds(std::chrono::nanoseconds d) {
+  return static_cast<double>(d.count()) * 1e-9;
+}
 
 MotivePose to_motive(estimation::MotiveUpAxis up, const Eigen::Vector3d& p_world,
                      const Eigen::Quaterniond& q_world) {
@@ -29,8 +31,8 @@ MotivePose to_motive(estimation::MotiveUpAxis up, const Eigen::Vector3d& p_world
 
 void set_frame_latencies(natnet::FrameBuilder& builder, double exposure_s, double transmit_s) {
   const auto total = to_duration(std::max(0.0, transmit_s - exposure_s));
-  const auto to_transmit = std::min<std::chrono::nanoseconds>(std::chrono::microseconds(1500),
-                                                             total / 2);
+  const auto to_transmit =
+      std::min<std::chrono::nanoseconds>(std::chrono::microseconds(1500), total / 2);
   builder.set_latencies(total - to_transmit, to_transmit);
 }
 
@@ -79,8 +81,8 @@ std::optional<estimation::PoseSample> MocapBridge::transfer(const MocapSample& f
     const Eigen::Vector3d p(body.position.x, body.position.y, body.position.z);
     const Eigen::Quaterniond q(body.orientation.qw, body.orientation.qx, body.orientation.qy,
                                body.orientation.qz);
-    out = estimation::PoseSample::from_motive(
-        up_, to_seconds(time.mid_exposure.time_since_epoch()), p, q, valid);
+    out = estimation::PoseSample::from_motive(up_, to_seconds(time.mid_exposure.time_since_epoch()),
+                                              p, q, valid);
     ++stats_.samples;
     if (!valid) {
       ++stats_.untracked_samples;

@@ -29,22 +29,20 @@ Matrix3d inertia_matrix(const VehicleParams::Inertia& j) {
   return m;
 }
 
-Vector3d vec(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+Vector3d vec(const std::array<double, 3>& a) {
+  return {a[0], a[1], a[2]};
+}
 
 }  // namespace
 
 Plant::Plant(const VehicleParams& vehicle, const SimConfig& config)
-    : vehicle_(vehicle),
-      ground_(config.ground),
-      battery_cfg_(config.battery),
-      dt_(config.step_s) {
+    : vehicle_(vehicle), ground_(config.ground), battery_cfg_(config.battery), dt_(config.step_s) {
   if (!(dt_ > 0.0)) {
     throw std::invalid_argument("sim step must be positive");
   }
   inertia_ = inertia_matrix(vehicle.inertia_kg_m2);
   inertia_inv_ = inertia_.inverse();
-  const hl_mixer_layout layout =
-      vehicle.layout == AirframeLayout::kX ? HL_MIXER_X : HL_MIXER_PLUS;
+  const hl_mixer_layout layout = vehicle.layout == AirframeLayout::kX ? HL_MIXER_X : HL_MIXER_PLUS;
   for (int i = 0; i < kRotors; ++i) {
     hl_motor_geometry g{};
     if (hl_airframe_motor(layout, static_cast<float>(vehicle.arm_length_m), i, &g) != 0) {
@@ -181,9 +179,8 @@ void Plant::derivative(const Vec& x, Vec& dx, PlantOutputs* out) const {
   const Vector3d p(x[kP], x[kP + 1], x[kP + 2]);
   const Vector3d v(x[kV], x[kV + 1], x[kV + 2]);
   // Attitude: the RK4 stages are not unit quaternions; normalise, then R_WB (Eigen's formula).
-  const double inv_norm =
-      1.0 / std::sqrt(x[kQ] * x[kQ] + x[kQ + 1] * x[kQ + 1] + x[kQ + 2] * x[kQ + 2] +
-                      x[kQ + 3] * x[kQ + 3]);
+  const double inv_norm = 1.0 / std::sqrt(x[kQ] * x[kQ] + x[kQ + 1] * x[kQ + 1] +
+                                          x[kQ + 2] * x[kQ + 2] + x[kQ + 3] * x[kQ + 3]);
   const double qw = x[kQ] * inv_norm;
   const double qx = x[kQ + 1] * inv_norm;
   const double qy = x[kQ + 2] * inv_norm;
@@ -247,7 +244,8 @@ void Plant::derivative(const Vec& x, Vec& dx, PlantOutputs* out) const {
   const bool ground_effect = ground_.enabled && ground_.ground_effect;
   for (int i = 0; i < kRotors; ++i) {
     const double target = target_speed_[i] * speed_scale;
-    const double omega_dot = (target - omega[i]) * (target > omega[i] ? inv_tau_up_ : inv_tau_down_);
+    const double omega_dot =
+        (target - omega[i]) * (target > omega[i] ? inv_tau_up_ : inv_tau_down_);
     dx[kOmega + i] = omega_dot;
     const double w2 = omega[i] * omega[i];
     double t_i = kf * w2;

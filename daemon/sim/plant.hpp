@@ -23,8 +23,8 @@ using PwmUs = std::array<double, kRotors>;
 
 struct PlantState {
   double t_s = 0;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();  // centre of gravity, world (z up)
-  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();  // world
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();          // centre of gravity, world (z up)
+  Eigen::Vector3d velocity_m_s = Eigen::Vector3d::Zero();        // world
   Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();  // q_WB: body -> world
   Eigen::Vector3d body_rate_rad_s = Eigen::Vector3d::Zero();     // omega in the body frame
   std::array<double, kRotors> rotor_speed_rad_s{};               // magnitudes, >= 0
@@ -43,7 +43,7 @@ struct PlantOutputs {
   // What an ideal accelerometer at the CG measures: (non-gravitational force) / m, body frame.
   Eigen::Vector3d specific_force_body_m_s2 = Eigen::Vector3d::Zero();
   Eigen::Vector3d air_velocity_body_m_s = Eigen::Vector3d::Zero();  // v - wind, body frame
-  double shaft_power_W = 0;  // sum of k_m w^3
+  double shaft_power_W = 0;                                         // sum of k_m w^3
   double battery_current_A = 0;
   double battery_voltage_V = 0;
   double state_of_charge = 1;
@@ -136,7 +136,7 @@ class Plant {
   std::uint64_t steps_ = 0;
   PwmUs pwm_us_{};
   std::array<double, kRotors> target_speed_{};  // steady speeds of pwm_us_ (before battery sag)
-  double max_foot_reach_ = 0;                    // no foot can touch while z_cg exceeds this
+  double max_foot_reach_ = 0;                   // no foot can touch while z_cg exceeds this
   Eigen::Vector3d wind_ = Eigen::Vector3d::Zero();
 
   // Friction anchors (world xy) of the feet; valid while the foot is in contact. During a step,
@@ -144,7 +144,7 @@ class Plant {
   std::array<Eigen::Vector2d, kRotors> anchor_{};
   std::array<bool, kRotors> foot_contact_{};
   bool on_ground_ = false;
-  bool clearing_ = false;     // all feet clear, liftoff not yet declared
+  bool clearing_ = false;  // all feet clear, liftoff not yet declared
   double clear_since_s_ = 0;
   Eigen::Vector3d pre_step_velocity_ = Eigen::Vector3d::Zero();
   std::vector<ContactEvent> events_;

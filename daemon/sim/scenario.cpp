@@ -95,26 +95,40 @@ nlohmann::json section_of(const std::string& file, const std::string& key) {
 
 const char* to_string(ActionKind kind) {
   switch (kind) {
-    case ActionKind::arm: return "arm";
-    case ActionKind::takeoff: return "takeoff";
-    case ActionKind::go_to: return "goto";
-    case ActionKind::land: return "land";
-    case ActionKind::kill: return "kill";
-    case ActionKind::disarm: return "disarm";
-    case ActionKind::shutdown: return "shutdown";
+    case ActionKind::arm:
+      return "arm";
+    case ActionKind::takeoff:
+      return "takeoff";
+    case ActionKind::go_to:
+      return "goto";
+    case ActionKind::land:
+      return "land";
+    case ActionKind::kill:
+      return "kill";
+    case ActionKind::disarm:
+      return "disarm";
+    case ActionKind::shutdown:
+      return "shutdown";
   }
   return "?";
 }
 
 const char* to_string(Condition condition) {
   switch (condition) {
-    case Condition::none: return "none";
-    case Condition::ready: return "ready";
-    case Condition::armed: return "armed";
-    case Condition::flying: return "flying";
-    case Condition::hovering: return "hovering";
-    case Condition::landed: return "landed";
-    case Condition::disarmed: return "disarmed";
+    case Condition::none:
+      return "none";
+    case Condition::ready:
+      return "ready";
+    case Condition::armed:
+      return "armed";
+    case Condition::flying:
+      return "flying";
+    case Condition::hovering:
+      return "hovering";
+    case Condition::landed:
+      return "landed";
+    case Condition::disarmed:
+      return "disarmed";
   }
   return "?";
 }
@@ -157,8 +171,9 @@ Scenario parse_scenario(const nlohmann::json& document, const std::string& defau
     const std::string text = r.string("natnet_version");
     const auto v = natnet::Version::parse(text);
     if (!v || !v->supported()) {
-      throw r.error_at("natnet_version", "\"" + text + "\" is not a supported NatNet version "
-                                         "(2.5 to 4.x, e.g. \"4.1\")");
+      throw r.error_at("natnet_version", "\"" + text +
+                                             "\" is not a supported NatNet version "
+                                             "(2.5 to 4.x, e.g. \"4.1\")");
     }
     sc.natnet_version = *v;
   }
@@ -207,7 +222,8 @@ Scenario load_scenario(const std::string& file_path) {
   } catch (const ConfigError& e) {
     // The same error, naming the file: "config error at <path>: <message> (in <file>)".
     const std::string what = e.what();
-    const std::string prefix = "config error at " + (e.path().empty() ? std::string("/") : e.path()) + ": ";
+    const std::string prefix =
+        "config error at " + (e.path().empty() ? std::string("/") : e.path()) + ": ";
     const std::string message = what.rfind(prefix, 0) == 0 ? what.substr(prefix.size()) : what;
     throw ConfigError(e.path(), message + " (in " + file_path + ")");
   }

@@ -63,8 +63,8 @@ struct Scenario {
   std::string name;  // default: the file name without .json
   std::string description;
   double duration_s = 30.0;
-  std::optional<std::uint64_t> seed;                     // overrides sim.seed
-  std::optional<control::ControllerKind> controller;     // overrides control.controller
+  std::optional<std::uint64_t> seed;                       // overrides sim.seed
+  std::optional<control::ControllerKind> controller;       // overrides control.controller
   std::optional<estimation::FilterKind> estimator_filter;  // overrides estimation.filter
   natnet::Version natnet_version{4, 1, 0, 0};
   std::vector<Action> actions;

@@ -50,8 +50,8 @@ Pose interpolate_pose(const PlantState& a, const PlantState& b, double t) {
   const double h10 = s3 - 2 * s2 + s;
   const double h01 = -2 * s3 + 3 * s2;
   const double h11 = s3 - s2;
-  p.position_m = h00 * a.position_m + h10 * h * a.velocity_m_s + h01 * b.position_m +
-                 h11 * h * b.velocity_m_s;
+  p.position_m =
+      h00 * a.position_m + h10 * h * a.velocity_m_s + h01 * b.position_m + h11 * h * b.velocity_m_s;
   p.attitude = a.attitude.slerp(s, b.attitude);
   p.velocity_m_s = (1 - s) * a.velocity_m_s + s * b.velocity_m_s;
   p.body_rate_rad_s = (1 - s) * a.body_rate_rad_s + s * b.body_rate_rad_s;
@@ -66,8 +66,8 @@ ImuModel::ImuModel(const ImuConfig& config, std::uint64_t run_seed)
       walk_root_(std::sqrt(1.0 / config.rate_hz)),
       rate_root_(std::sqrt(config.rate_hz)),
       angle_bias_a_(std::exp(-(1.0 / config.rate_hz) / config.angle_bias_time_constant_s)),
-      angle_bias_b_(std::sqrt(-std::expm1(-2.0 * (1.0 / config.rate_hz) /
-                                          config.angle_bias_time_constant_s))) {
+      angle_bias_b_(std::sqrt(
+          -std::expm1(-2.0 * (1.0 / config.rate_hz) / config.angle_bias_time_constant_s))) {
   gyro_bias_ = normal3(rng_, config_.gyro_bias_initial_rad_s);
   accel_bias_ = normal3(rng_, config_.accel_bias_initial_m_s2);
   for (int i = 0; i < 3; ++i) {
@@ -94,8 +94,9 @@ const ImuSample& ImuModel::capture(const PlantState& state, const PlantOutputs& 
   s.index = next_index_;
   s.t_s = state.t_s;
   // The next sample is the first scheduled after this one (skips any the caller missed).
-  next_index_ = std::max(next_index_ + 1,
-                         static_cast<std::uint64_t>(std::floor(state.t_s * config_.rate_hz + 1e-6)) + 1);
+  next_index_ =
+      std::max(next_index_ + 1,
+               static_cast<std::uint64_t>(std::floor(state.t_s * config_.rate_hz + 1e-6)) + 1);
   s.available_s = state.t_s + config_.latency_s;
   const double rate_root = rate_root_;  // white noise: sigma = density sqrt(f)
   s.gyro_rad_s = state.body_rate_rad_s + gyro_bias_ +

@@ -44,7 +44,7 @@ struct ImuSample {
   std::uint64_t index = 0;
   double t_s = 0;          // sample time
   double available_s = 0;  // when the shim can read it (t_s + latency)
-  PaperAngles angles;                                         // AHRS attitude output
+  PaperAngles angles;      // AHRS attitude output
   Eigen::Vector3d angle_rates_rad_s = Eigen::Vector3d::Zero();  // phi', theta', psi'
   Eigen::Vector3d gyro_rad_s = Eigen::Vector3d::Zero();         // body rates p, q, r
   Eigen::Vector3d accel_m_s2 = Eigen::Vector3d::Zero();         // specific force, body frame

@@ -71,9 +71,9 @@ void VehicleSim::integrate_energy() {
 
   const auto& in = world_.plant().inertia();
   const Eigen::Vector3d& w = s.body_rate_rad_s;
-  const double mech = vehicle_.mass_kg * vehicle_.gravity_m_s2 * (s.position_m.z() - rest_height_m_) +
-                      0.5 * vehicle_.mass_kg * s.velocity_m_s.squaredNorm() +
-                      0.5 * w.dot(in * w);
+  const double mech =
+      vehicle_.mass_kg * vehicle_.gravity_m_s2 * (s.position_m.z() - rest_height_m_) +
+      0.5 * vehicle_.mass_kg * s.velocity_m_s.squaredNorm() + 0.5 * w.dot(in * w);
   energy_.mechanical_energy_J = mech;
   energy_.mechanical_energy_integral_J_s += 0.5 * (mech + mechanical_prev_J_) * dt;
   energy_.max_mechanical_energy_J = std::max(energy_.max_mechanical_energy_J, mech);
@@ -109,10 +109,9 @@ void VehicleSim::advance() {
   const std::size_t before = down_out_.size();
   link_.downlink().advance_to(t, down_out_);
   if (!faults_.downlink_cuts.empty()) {
-    auto keep = std::remove_if(down_out_.begin() + static_cast<std::ptrdiff_t>(before),
-                               down_out_.end(), [&](const TimedByte& b) {
-                                 return inside(faults_.downlink_cuts, b.t_s);
-                               });
+    auto keep =
+        std::remove_if(down_out_.begin() + static_cast<std::ptrdiff_t>(before), down_out_.end(),
+                       [&](const TimedByte& b) { return inside(faults_.downlink_cuts, b.t_s); });
     stats_.downlink_bytes_cut += static_cast<std::uint64_t>(down_out_.end() - keep);
     down_out_.erase(keep, down_out_.end());
   }
@@ -158,8 +157,8 @@ void VehicleSim::run_vehicle() {
   }
   // The UART's transmit buffer holds what the line has not clocked out yet.
   const std::size_t backlog = link_.downlink().sending_backlog_bytes(t);
-  hl_host_set_tx_capacity(&host_, HL_HOST_TX_CAPACITY - std::min<std::size_t>(backlog,
-                                                                             HL_HOST_TX_CAPACITY));
+  hl_host_set_tx_capacity(
+      &host_, HL_HOST_TX_CAPACITY - std::min<std::size_t>(backlog, HL_HOST_TX_CAPACITY));
   const auto now_ms = static_cast<std::uint32_t>(std::llround(t * 1e3));
   hl_host_advance(&host_, now_ms - hl_host_now(&host_));
   hl_host_poll(&host_);

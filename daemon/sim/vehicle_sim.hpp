@@ -55,11 +55,11 @@ struct VehicleSimStats {
 
 // Energy figures integrated over the run at the plant rate (trapezoidal rule).
 struct EnergyTotals {
-  double shaft_energy_J = 0;        // integral of sum_i k_m Omega_i^3 (aerodynamic shaft power)
-  double electrical_energy_J = 0;   // integral of shaft power / drive efficiency + avionics
+  double shaft_energy_J = 0;       // integral of sum_i k_m Omega_i^3 (aerodynamic shaft power)
+  double electrical_energy_J = 0;  // integral of shaft power / drive efficiency + avionics
   // The paper's metric: E(t) = m g (z - z_rest) + 1/2 m |v|^2 + 1/2 w^T J w (potential plus
   // kinetic energy of the vehicle, a function of the state only), and its time integral.
-  double mechanical_energy_J = 0;       // E at the current time
+  double mechanical_energy_J = 0;  // E at the current time
   double mechanical_energy_integral_J_s = 0;
   double max_mechanical_energy_J = 0;
   double airborne_s = 0;  // time with no foot on the floor

@@ -83,7 +83,8 @@ TurbulenceParams mil_f_8785c_low_altitude(double altitude_m, double w20_m_s) {
 WindField::WindField(const WindConfig& config, std::uint64_t run_seed)
     : config_(config),
       filters_(stream_seed(run_seed, Stream::kTurbulence)),
-      direction_(std::cos(config.crosswind.blows_toward_rad), std::sin(config.crosswind.blows_toward_rad)) {}
+      direction_(std::cos(config.crosswind.blows_toward_rad),
+                 std::sin(config.crosswind.blows_toward_rad)) {}
 
 Eigen::Vector3d WindField::mean(double t) const {
   Eigen::Vector3d w(config_.steady_m_s[0], config_.steady_m_s[1], config_.steady_m_s[2]);
@@ -91,7 +92,8 @@ Eigen::Vector3d WindField::mean(double t) const {
   if (cw.enabled && cw.window.contains(t)) {
     double gain = 1.0;
     if (cw.ramp_s > 0.0) {
-      gain = std::min({1.0, (t - cw.window.start_s) / cw.ramp_s, (cw.window.end_s - t) / cw.ramp_s});
+      gain =
+          std::min({1.0, (t - cw.window.start_s) / cw.ramp_s, (cw.window.end_s - t) / cw.ramp_s});
     }
     w += gain * cw.speed_m_s * Eigen::Vector3d(direction_.x(), direction_.y(), 0.0);
   }

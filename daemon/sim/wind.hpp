@@ -54,8 +54,8 @@ struct TurbulenceParams {
   double speed_m_s = 0;                      // frozen-field speed used
 };
 
-// MIL-F-8785C low-altitude model (h in ft inside): L_w = h, L_u = L_v = h / (0.177 + 0.000823 h)^1.2,
-// sigma_w = 0.1 W20, sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4, h clamped to
+// MIL-F-8785C low-altitude model (h in ft inside): L_w = h, L_u = L_v = h / (0.177 + 0.000823
+// h)^1.2, sigma_w = 0.1 W20, sigma_u = sigma_v = sigma_w / (0.177 + 0.000823 h)^0.4, h clamped to
 // 10..1000 ft. SI in and out.
 [[nodiscard]] TurbulenceParams mil_f_8785c_low_altitude(double altitude_m, double w20_m_s);
 

@@ -24,9 +24,13 @@ void hl_host_init(hl_host_vehicle* v, const uint8_t key[HL_KEY_SIZE], uint32_t b
   g_vehicle = saved;
 }
 
-void hl_host_advance(hl_host_vehicle* v, uint32_t dt_ms) { v->now_ms += dt_ms; }
+void hl_host_advance(hl_host_vehicle* v, uint32_t dt_ms) {
+  v->now_ms += dt_ms;
+}
 
-uint32_t hl_host_now(const hl_host_vehicle* v) { return v->now_ms; }
+uint32_t hl_host_now(const hl_host_vehicle* v) {
+  return v->now_ms;
+}
 
 size_t hl_host_serial_feed(hl_host_vehicle* v, const uint8_t* data, size_t len) {
   size_t i;
@@ -51,7 +55,9 @@ size_t hl_host_serial_take(hl_host_vehicle* v, uint8_t* out, size_t cap) {
   return n;
 }
 
-size_t hl_host_serial_pending(const hl_host_vehicle* v) { return v->tx_count; }
+size_t hl_host_serial_pending(const hl_host_vehicle* v) {
+  return v->tx_count;
+}
 
 void hl_host_set_tx_capacity(hl_host_vehicle* v, size_t capacity) {
   v->tx_capacity = capacity > HL_HOST_TX_CAPACITY ? HL_HOST_TX_CAPACITY : capacity;
@@ -66,7 +72,9 @@ void hl_host_set_radio(hl_host_vehicle* v, const float normalised[HL_RADIO_CHANN
   memcpy(v->radio, normalised, sizeof v->radio);
 }
 
-void hl_host_set_battery(hl_host_vehicle* v, float volts) { v->battery_v = volts; }
+void hl_host_set_battery(hl_host_vehicle* v, float volts) {
+  v->battery_v = volts;
+}
 
 void hl_host_poll(hl_host_vehicle* v) {
   hl_host_vehicle* saved = g_vehicle;
@@ -87,11 +95,15 @@ void hl_host_pwm(const hl_host_vehicle* v, uint16_t out[HL_MOTOR_COUNT]) {
   memcpy(out, v->pwm, sizeof v->pwm);
 }
 
-const hl_shim* hl_host_shim(const hl_host_vehicle* v) { return &v->shim; }
+const hl_shim* hl_host_shim(const hl_host_vehicle* v) {
+  return &v->shim;
+}
 
 /* ---- the HAL (hoverlink/shim/hal.h) on the vehicle being polled ----------------------------- */
 
-uint32_t hl_hal_millis(void) { return g_vehicle ? g_vehicle->now_ms : 0u; }
+uint32_t hl_hal_millis(void) {
+  return g_vehicle ? g_vehicle->now_ms : 0u;
+}
 
 size_t hl_hal_serial_read(uint8_t* buf, size_t cap) {
   size_t n = 0;
@@ -145,7 +157,9 @@ void hl_hal_radio_read(float out[HL_RADIO_CHANNELS]) {
   }
 }
 
-float hl_hal_battery_v(void) { return g_vehicle ? g_vehicle->battery_v : 0.0f; }
+float hl_hal_battery_v(void) {
+  return g_vehicle ? g_vehicle->battery_v : 0.0f;
+}
 
 void hl_hal_pwm_write(const uint16_t pulse_us[HL_MOTOR_COUNT]) {
   if (g_vehicle) {
@@ -159,4 +173,6 @@ const uint8_t* hl_hal_link_key(void) {
   return g_vehicle ? g_vehicle->key : zero;
 }
 
-uint32_t hl_hal_boot_id(void) { return g_vehicle ? g_vehicle->boot_id : 0u; }
+uint32_t hl_hal_boot_id(void) {
+  return g_vehicle ? g_vehicle->boot_id : 0u;
+}

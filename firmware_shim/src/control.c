@@ -61,9 +61,9 @@ float hl_yaw_oic_step(hl_yaw_oic* y, const float p[HL_PARAM_COUNT], uint32_t per
     y->last_ms = now_ms;
   }
   e = hl_wrap_pi(psi - p[HL_P_PSI_REF]);
-  y->tau = hl_clampf(-(p[HL_P_PSI_K_ANGLE] * e + p[HL_P_PSI_K_RATE] * psi_dot +
-                       p[HL_P_PSI_K_INTEGRAL] * y->sigma),
-                     p[HL_P_PSI_TAU_LIMIT]);
+  y->tau = hl_clampf(
+      -(p[HL_P_PSI_K_ANGLE] * e + p[HL_P_PSI_K_RATE] * psi_dot + p[HL_P_PSI_K_INTEGRAL] * y->sigma),
+      p[HL_P_PSI_TAU_LIMIT]);
   /* sigma(k+1) = sigma(k) + T e(k), T the period the gains were designed for */
   limit = p[HL_P_PSI_INTEGRAL_LIMIT];
   y->sigma = hl_clampf(y->sigma + p[HL_P_PSI_PERIOD_S] * e, limit);
@@ -100,4 +100,6 @@ float hl_world_vertical(float phi, float theta, const float v[3]) {
   return c_ph * sinf(theta) * v[0] - sinf(phi) * v[1] + c_ph * cosf(theta) * v[2];
 }
 
-float hl_cos_tilt(float phi, float theta) { return cosf(phi) * cosf(theta); }
+float hl_cos_tilt(float phi, float theta) {
+  return cosf(phi) * cosf(theta);
+}

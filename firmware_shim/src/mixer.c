@@ -4,7 +4,9 @@
 #include <math.h>
 #include <string.h>
 
-static int finitef(float x) { return !isnan(x) && !isinf(x); }
+static int finitef(float x) {
+  return !isnan(x) && !isinf(x);
+}
 
 /* Inverts a 4x4 matrix by Gauss-Jordan elimination with partial pivoting. Returns 0 on
  * success, -1 if (numerically) singular. */
@@ -58,7 +60,9 @@ static int invert4(const float a_in[4][4], float inv[4][4]) {
   return 0;
 }
 
-float hl_thrust_curve(const hl_mixer* m, float d) { return m->c0 + (m->c1 + m->c2 * d) * d; }
+float hl_thrust_curve(const hl_mixer* m, float d) {
+  return m->c0 + (m->c1 + m->c2 * d) * d;
+}
 
 float hl_thrust_curve_inverse(const hl_mixer* m, float thrust_n) {
   float t = thrust_n;

@@ -37,7 +37,8 @@ void hl_shim_poll(hl_shim* s) {
 
   /* 3. serial out: whole frames, only what is due, fits the line budget and the HAL buffer */
   for (;;) {
-    const size_t len = hl_shim_next_frame(s, now, hl_hal_serial_tx_space(), s->tx_buf, sizeof s->tx_buf);
+    const size_t len =
+        hl_shim_next_frame(s, now, hl_hal_serial_tx_space(), s->tx_buf, sizeof s->tx_buf);
     if (len == 0) {
       break;
     }

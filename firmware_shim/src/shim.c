@@ -13,7 +13,9 @@
 #define HL_DEFAULT_LINK_TIMEOUT_MS 500u
 #define HL_DEFAULT_RECOVERY_MS 100u
 
-static int finitef(float x) { return !isnan(x) && !isinf(x); }
+static int finitef(float x) {
+  return !isnan(x) && !isinf(x);
+}
 
 static float clamp_range(float x, float lo, float hi) {
   if (x < lo) {
@@ -88,7 +90,8 @@ static uint32_t recovery_ms(const hl_shim* s) {
 /* ---- outputs and state changes ------------------------------------------------------------- */
 
 static void motors_off(hl_shim* s) {
-  const uint16_t off = s->cfg.generation ? s->cfg.mixer.pwm_off : (uint16_t)HL_SHIM_DEFAULT_PWM_OFF_US;
+  const uint16_t off =
+      s->cfg.generation ? s->cfg.mixer.pwm_off : (uint16_t)HL_SHIM_DEFAULT_PWM_OFF_US;
   int i;
   for (i = 0; i < HL_MOTOR_COUNT; ++i) {
     s->pwm[i] = off;
@@ -103,7 +106,9 @@ static void reset_touchdown(hl_shim* s) {
   s->td_since_ms = 0u;
 }
 
-float hl_shim_hover_thrust(const hl_shim* s) { return s->mass_eff_kg * HL_G; }
+float hl_shim_hover_thrust(const hl_shim* s) {
+  return s->mass_eff_kg * HL_G;
+}
 
 static void set_state(hl_shim* s, hl_shim_state st, hl_shim_reason why, uint32_t now_ms) {
   s->state = (uint8_t)st;
@@ -342,7 +347,8 @@ refused:
   return (int)ack.status;
 }
 
-/* ---- receive ---------------------------------------------------------------------------------- */
+/* ---- receive ----------------------------------------------------------------------------------
+ */
 
 static void dispatch(hl_shim* s, const hl_rx_frame* f, uint32_t now_ms) {
   switch (f->type) {
@@ -536,7 +542,8 @@ void hl_shim_control(hl_shim* s, const hl_shim_inputs* in, uint32_t now_ms,
   {
     const float f[3] = {s->imu.fx, s->imu.fy, s->imu.fz};
     const float az = hl_world_vertical(s->imu.phi, s->imu.theta, f) - HL_G;
-    const float leak = s->state == HL_SHIM_FAILSAFE ? HL_SHIM_VZ_LEAK_FAILSAFE_TAU_S : HL_SHIM_VZ_LEAK_TAU_S;
+    const float leak =
+        s->state == HL_SHIM_FAILSAFE ? HL_SHIM_VZ_LEAK_FAILSAFE_TAU_S : HL_SHIM_VZ_LEAK_TAU_S;
     s->vz_est += dt * (az - s->vz_est / leak);
   }
 
@@ -553,11 +560,11 @@ void hl_shim_control(hl_shim* s, const hl_shim_inputs* in, uint32_t now_ms,
         s->arm_released = 0u;
       }
       if (s->state == HL_SHIM_DISARMED && s->arm_request) {
-        const float u_c = s->cfg.radio_enable ? p[HL_P_RADIO_SCALE_THRUST] * radio[HL_RADIO_THRUST] : 0.0f;
+        const float u_c =
+            s->cfg.radio_enable ? p[HL_P_RADIO_SCALE_THRUST] * radio[HL_RADIO_THRUST] : 0.0f;
         if (s->cfg.generation == 0u) {
           refuse_arm(s, HL_REASON_NO_PARAMS);
-        } else if (!link_alive || now_ms - s->stream_start_ms < recovery_ms(s) ||
-                   !s->stream_ok) {
+        } else if (!link_alive || now_ms - s->stream_start_ms < recovery_ms(s) || !s->stream_ok) {
           /* wait for a fresh stream */
         } else if (s->cmd.thrust_n > p[HL_P_ARM_THRUST_MAX_N] ||
                    s->cmd.thrust_n + u_c > p[HL_P_ARM_THRUST_MAX_N]) {
@@ -571,7 +578,8 @@ void hl_shim_control(hl_shim* s, const hl_shim_inputs* in, uint32_t now_ms,
       }
       break;
     case HL_SHIM_ARMED: {
-      const float u_c = s->cfg.radio_enable ? p[HL_P_RADIO_SCALE_THRUST] * radio[HL_RADIO_THRUST] : 0.0f;
+      const float u_c =
+          s->cfg.radio_enable ? p[HL_P_RADIO_SCALE_THRUST] * radio[HL_RADIO_THRUST] : 0.0f;
       if (!link_alive) {
         set_state(s, HL_SHIM_DISARMED, HL_REASON_LINK_LOST, now_ms);
       } else if (tilt_bad) {
@@ -625,9 +633,9 @@ void hl_shim_control(hl_shim* s, const hl_shim_inputs* in, uint32_t now_ms,
       tau_c[2] = p[HL_P_RADIO_SCALE_YAW] * radio[HL_RADIO_YAW];
     }
     hl_imu_attitude_loop(p, s->imu.phi, s->imu.theta, rates[0], rates[1], tau_imu);
-    tau[2] = hl_clampf(hl_yaw_oic_step(&s->yaw, p, s->cfg.psi_period_ms, s->imu.psi, rates[2], now_ms) +
-                           tau_c[2],
-                       lim);
+    tau[2] = hl_clampf(
+        hl_yaw_oic_step(&s->yaw, p, s->cfg.psi_period_ms, s->imu.psi, rates[2], now_ms) + tau_c[2],
+        lim);
     if (!fs) {
       /* the paper's merge: PC + radio calibration + onboard IMU loop */
       u = s->cmd.thrust_n + u_c;
@@ -670,8 +678,8 @@ int hl_shim_idle(hl_shim* s, uint32_t now_ms) {
   if (is_armed_state(s->state) && now_ms - s->last_imu_ms > HL_SHIM_IMU_TIMEOUT_MS) {
     s->counters.imu_timeouts++;
     s->counters.last_fault = (uint8_t)HL_REASON_BAD_INPUT;
-    set_state(s, s->state == HL_SHIM_ARMED ? HL_SHIM_DISARMED : HL_SHIM_LANDED,
-              HL_REASON_BAD_INPUT, now_ms);
+    set_state(s, s->state == HL_SHIM_ARMED ? HL_SHIM_DISARMED : HL_SHIM_LANDED, HL_REASON_BAD_INPUT,
+              now_ms);
   }
   if (s->pwm_dirty) {
     s->pwm_dirty = 0u;
@@ -680,9 +688,12 @@ int hl_shim_idle(hl_shim* s, uint32_t now_ms) {
   return 0;
 }
 
-/* ---- transmit --------------------------------------------------------------------------------- */
+/* ---- transmit ---------------------------------------------------------------------------------
+ */
 
-hl_shim_state hl_shim_state_of(const hl_shim* s) { return (hl_shim_state)s->state; }
+hl_shim_state hl_shim_state_of(const hl_shim* s) {
+  return (hl_shim_state)s->state;
+}
 
 void hl_shim_telemetry(const hl_shim* s, hl_telemetry* t) {
   const hl_link_counters* c = &s->link.counters;
@@ -714,7 +725,8 @@ void hl_shim_telemetry(const hl_shim* s, hl_telemetry* t) {
 }
 
 static uint32_t telemetry_period_us(const hl_shim* s) {
-  const float hz = s->cfg.generation ? s->cfg.p[HL_P_TELEMETRY_RATE_HZ] : HL_SHIM_DEFAULT_TELEMETRY_HZ;
+  const float hz =
+      s->cfg.generation ? s->cfg.p[HL_P_TELEMETRY_RATE_HZ] : HL_SHIM_DEFAULT_TELEMETRY_HZ;
   return (uint32_t)(1.0e6f / hz + 0.5f);
 }
 

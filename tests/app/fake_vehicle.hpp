@@ -19,11 +19,11 @@
 #include <stdexcept>
 #include <string>
 
+#include <spdlog/sinks/null_sink.h>
+#include <spdlog/spdlog.h>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/steady_timer.hpp>
 #include <nlohmann/json.hpp>
-#include <spdlog/sinks/null_sink.h>
-#include <spdlog/spdlog.h>
 
 #include "hoverlink/protocol.hpp"
 #include "hoverlink/shim/host_hal.h"
@@ -193,7 +193,8 @@ inline std::unique_ptr<natnet::Emulator> make_motive(boost::asio::io_context& io
   ec.command_port = 0;
   ec.multicast = false;
   ec.rate_hz = 100;
-  auto quiet = std::make_shared<spdlog::logger>("motive", std::make_shared<spdlog::sinks::null_sink_mt>());
+  auto quiet =
+      std::make_shared<spdlog::logger>("motive", std::make_shared<spdlog::sinks::null_sink_mt>());
   auto motive = std::make_unique<natnet::Emulator>(io, ec, natnet::Emulator::TimeSource{}, quiet);
   motive->add_rigid_body(1, "quad");
   // Motive streams Y-up: the project's z (up) is Motive's y.
@@ -206,23 +207,22 @@ inline std::unique_ptr<natnet::Emulator> make_motive(boost::asio::io_context& io
 inline nlohmann::json shell_config(const TempDir& dir, const std::string& device,
                                    std::uint16_t motive_port) {
   const std::string src = HOVERLINK_SOURCE_DIR;
-  return {
-      {"include", {src + "/config/vehicle.json", src + "/config/control.json"}},
-      {"link",
-       {{"auth", "required"},
-        {"key_file", dir.file("link.key")},
-        {"serial", {{"device", device}, {"reopen_initial_ms", 20}, {"reopen_max_ms", 100}}}}},
-      {"mocap",
-       {{"server", "127.0.0.1"},
-        {"interface", "127.0.0.1"},
-        {"transport", "unicast"},
-        {"command_port", motive_port},
-        {"rigid_body", "quad"},
-        {"handshake_timeout_s", 0.2},
-        {"keepalive_interval_s", 0.2}}},
-      {"operator", {{"socket", dir.file("run/hoverlink.sock")}}},
-      {"recorder", {{"directory", dir.file("logs")}, {"prefix", "test"}}},
-      {"logging", {{"level", "warn"}, {"status_line", "off"}}}};
+  return {{"include", {src + "/config/vehicle.json", src + "/config/control.json"}},
+          {"link",
+           {{"auth", "required"},
+            {"key_file", dir.file("link.key")},
+            {"serial", {{"device", device}, {"reopen_initial_ms", 20}, {"reopen_max_ms", 100}}}}},
+          {"mocap",
+           {{"server", "127.0.0.1"},
+            {"interface", "127.0.0.1"},
+            {"transport", "unicast"},
+            {"command_port", motive_port},
+            {"rigid_body", "quad"},
+            {"handshake_timeout_s", 0.2},
+            {"keepalive_interval_s", 0.2}}},
+          {"operator", {{"socket", dir.file("run/hoverlink.sock")}}},
+          {"recorder", {{"directory", dir.file("logs")}, {"prefix", "test"}}},
+          {"logging", {{"level", "warn"}, {"status_line", "off"}}}};
 }
 
 }  // namespace hoverlink::testing

@@ -194,7 +194,8 @@ void check_config(const json& doc) {
   yaw.tau_limit_rps2 = flight.control.limits.yaw_tau_limit_rps2;
   yaw.psi_ref_rad = flight.control.reference.yaw_rad;
   try {
-    const auto params = hoverlink::ground::build_onboard_params(flight.onboard, flight.vehicle, yaw);
+    const auto params =
+        hoverlink::ground::build_onboard_params(flight.onboard, flight.vehicle, yaw);
     for (const float v : params) {
       require(std::isfinite(v), "an accepted parameter set is finite");
     }

@@ -54,11 +54,13 @@ json handler(const json& request) {
   if (cmd == "goto") {
     for (const char* key : {"x", "y", "z"}) {
       if (!request.contains(key) || !request[key].is_number()) {
-        return {{"ok", false}, {"error", "goto needs numbers \"x\", \"y\", \"z\" (m, world frame)"}};
+        return {{"ok", false},
+                {"error", "goto needs numbers \"x\", \"y\", \"z\" (m, world frame)"}};
       }
     }
-    return {{"ok", true}, {"message", "going to " + request["x"].dump() + ", " +
-                                          request["y"].dump() + ", " + request["z"].dump()}};
+    return {{"ok", true},
+            {"message", "going to " + request["x"].dump() + ", " + request["y"].dump() + ", " +
+                            request["z"].dump()}};
   }
   if (cmd == "boom") {
     throw std::runtime_error("handler exploded on " + request.dump());
@@ -96,8 +98,7 @@ void server_side(std::string_view input) {
     const OperatorServerStats before = stats;
     const std::string reply = hoverlink::app::answer_request_line(line, handler, stats);
 
-    require(!reply.empty() && reply.back() == '\n' &&
-                reply.find('\n') == reply.size() - 1,
+    require(!reply.empty() && reply.back() == '\n' && reply.find('\n') == reply.size() - 1,
             "a reply is exactly one line");
     const json answer = json::parse(reply, nullptr, false);
     require(!answer.is_discarded() && answer.is_object(), "a reply is a JSON object");

@@ -51,7 +51,7 @@ TEST(DaemonConfig, ShippedConfigsParse) {
   EXPECT_FALSE(lab.link.ground.insecure);
   EXPECT_TRUE(lab.mocap.multicast);
   EXPECT_EQ(lab.operator_socket.socket, "/run/hoverlink/hoverlink.sock");
-  EXPECT_EQ(lab.flight.vehicle.mass_kg, 0.5);  // from the included vehicle.json
+  EXPECT_EQ(lab.flight.vehicle.mass_kg, 0.5);    // from the included vehicle.json
   EXPECT_EQ(lab.flight.control.period_s, 0.05);  // from the included control.json
   const auto loop = parse_daemon_config(load_config_document(with_key(dir, "loopback.json")));
   EXPECT_FALSE(loop.mocap.multicast);
@@ -67,8 +67,8 @@ TEST(DaemonConfig, IncludesMergeDeepAndTheIncludingFileWins) {
   write_json(dir.file("top.json"), {{"include", {"sub/b.json"}}, {"logging", {{"level", "warn"}}}});
   const auto doc = load_config_document(dir.file("top.json"));
   EXPECT_FALSE(doc.contains("include"));
-  EXPECT_EQ(doc["logging"]["level"], "warn");        // the including file wins
-  EXPECT_EQ(doc["logging"]["status_line"], "off");   // objects merge key by key
+  EXPECT_EQ(doc["logging"]["level"], "warn");         // the including file wins
+  EXPECT_EQ(doc["logging"]["status_line"], "off");    // objects merge key by key
   EXPECT_EQ(doc["recorder"]["directory"], "from-a");  // relative to the including file
   EXPECT_EQ(doc["recorder"]["prefix"], "b");
 }
@@ -150,7 +150,8 @@ TEST(DaemonConfig, ErrorsNameTheKeyPath) {
   const std::vector<Case> cases = {
       {{{"link", {{"serial", {{"baud", 12}}}}}}, "/link/serial/baud"},
       {{{"link", {{"serial", {{"parity", "even"}}}}}}, "/link/serial/parity"},
-      {{{"link", {{"timings", {{"heartbeat_period_s", 5.0}}}}}}, "/link/timings/heartbeat_period_s"},
+      {{{"link", {{"timings", {{"heartbeat_period_s", 5.0}}}}}},
+       "/link/timings/heartbeat_period_s"},
       {{{"link", {{"auth", "maybe"}}}}, "/link/auth"},
       {{{"mocap", {{"transport", "carrier pigeon"}}}}, "/mocap/transport"},
       {{{"safety", {{"mocap_timeout_s", "soon"}}}}, "/safety/mocap_timeout_s"},
@@ -270,8 +271,7 @@ TEST(ReplySummary, ReadsAnyReply) {
   // reply.value("message", "ok") threw type_error for a message that is not a string.
   EXPECT_EQ(summarize_reply("arm", {{"ok", true}, {"message", 5}}).text, "arm: ok");
   EXPECT_FALSE(summarize_reply("arm", {{"ok", "yes"}}).accepted);
-  EXPECT_EQ(summarize_reply("arm", nlohmann::json::array()).text,
-            "arm refused: no reason given");
+  EXPECT_EQ(summarize_reply("arm", nlohmann::json::array()).text, "arm refused: no reason given");
 }
 
 }  // namespace

@@ -5,8 +5,8 @@
 #include <fstream>
 #include <sstream>
 
-#include <boost/asio/io_context.hpp>
 #include <gtest/gtest.h>
+#include <boost/asio/io_context.hpp>
 
 #include "app/config.hpp"
 #include "app/daemon.hpp"
@@ -137,7 +137,8 @@ TEST_F(DaemonShell, KillIsWrittenAtOnceNotAtTheNextStep) {
   // Motors off; disarm clears it.
   EXPECT_TRUE(op("disarm")["ok"].get<bool>());
   ASSERT_TRUE(run_until([&] {
-    return daemon_->ground_link().health().vehicle_state == std::optional<std::uint8_t>(HL_SHIM_DISARMED) &&
+    return daemon_->ground_link().health().vehicle_state ==
+               std::optional<std::uint8_t>(HL_SHIM_DISARMED) &&
            daemon_->core().mode() == ground::Mode::disarmed;
   })) << daemon_->status().dump(2);
 }

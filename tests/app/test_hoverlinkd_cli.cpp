@@ -6,8 +6,8 @@
 #include <atomic>
 #include <thread>
 
-#include <boost/asio/executor_work_guard.hpp>
 #include <gtest/gtest.h>
+#include <boost/asio/executor_work_guard.hpp>
 
 #include "app/operator_server.hpp"
 #include "child_process.hpp"
@@ -39,14 +39,14 @@ TEST(HoverlinkdCli, CheckConfigNamesTheKeyPathAndExitsNonZero) {
   std::string out;
   EXPECT_EQ(run_tool({kHoverlinkd, "check-config", dir.file("good.json")}, dir, &out), 0) << out;
   EXPECT_NE(out.find("config OK"), std::string::npos) << out;
-  testing::write_json(dir.file("bad.json"),
-                      {{"include", {dir.file("good.json")}},
-                       {"link", {{"serial", {{"baud", 7}}}}}});
+  testing::write_json(dir.file("bad.json"), {{"include", {dir.file("good.json")}},
+                                             {"link", {{"serial", {{"baud", 7}}}}}});
   EXPECT_EQ(run_tool({kHoverlinkd, "check-config", dir.file("bad.json")}, dir, &out), 1);
   EXPECT_NE(out.find("/link/serial/baud"), std::string::npos) << out;
   EXPECT_NE(out.find("allowed"), std::string::npos) << out;
   // The merged form, for inspection.
-  EXPECT_EQ(run_tool({kHoverlinkd, "check-config", "--print", dir.file("good.json")}, dir, &out), 0);
+  EXPECT_EQ(run_tool({kHoverlinkd, "check-config", "--print", dir.file("good.json")}, dir, &out),
+            0);
   EXPECT_NE(out.find("\"vehicle\""), std::string::npos);
 }
 
@@ -54,9 +54,9 @@ TEST(HoverlinkdCli, GainsReadsTheIncludedSectionsWithoutTheKey) {
   TempDir dir("hoverlink-cli");
   std::string out;
   // lab.json names /etc/hoverlink/link.key, which need not exist for the design report.
-  ASSERT_EQ(run_tool({kHoverlinkd, "gains", "--config", kConfigDir + "/lab.json", "--json"}, dir,
-                     &out),
-            0)
+  ASSERT_EQ(
+      run_tool({kHoverlinkd, "gains", "--config", kConfigDir + "/lab.json", "--json"}, dir, &out),
+      0)
       << out;
   const auto j = nlohmann::json::parse(out.substr(out.find('{')));
   EXPECT_TRUE(j.is_object());
@@ -80,7 +80,8 @@ class DaemonProcess : public ::testing::Test {
   DaemonProcess() : dir_("hoverlink-proc") {
     testing::write_key_file(dir_.file("link.key"), testing::kShellTestKey);
     motive_ = testing::make_motive(io_);
-    vehicle_ = std::make_unique<testing::PtyVehicle>(io_, dir_.file("xbee"), testing::kShellTestKey);
+    vehicle_ =
+        std::make_unique<testing::PtyVehicle>(io_, dir_.file("xbee"), testing::kShellTestKey);
     auto config = testing::shell_config(dir_, vehicle_->device(), motive_->command_port());
     config["logging"]["level"] = "info";
     testing::write_json(dir_.file("daemon.json"), config);
@@ -205,8 +206,8 @@ TEST_F(DaemonProcess, KillFromTheClientStopsTheMotors) {
   ASSERT_EQ(client({"kill"}, &out), 0) << out;
   EXPECT_NE(out.find("KILL sent"), std::string::npos) << out;
   EXPECT_TRUE(wait_mode("killed"));
-  ASSERT_TRUE(testing::wait_for(
-      [&] { return status()["vehicle"].value("reason", "") == "kill"; }, 5s))
+  ASSERT_TRUE(
+      testing::wait_for([&] { return status()["vehicle"].value("reason", "") == "kill"; }, 5s))
       << status().dump(2);
   EXPECT_EQ(client({"disarm"}, &out), 0) << out;
   daemon_->signal(SIGTERM);

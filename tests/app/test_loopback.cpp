@@ -89,7 +89,9 @@ FlightLogData read_log(const std::string& directory) {
   return log;
 }
 
-double mode_code(ground::Mode m) { return static_cast<double>(m); }
+double mode_code(ground::Mode m) {
+  return static_cast<double>(m);
+}
 
 class Loopback : public ::testing::Test {
  protected:
@@ -230,8 +232,8 @@ TEST_F(Loopback, HoversTwentySecondsAtThirtyCentimetresThenSigtermLandsAndExitsC
   ASSERT_GE(n, 390U);  // 20 s of 50 ms steps, a few lost to scheduling at most
   const double mean = sum / static_cast<double>(n);
   const double rms = std::sqrt(sum2 / static_cast<double>(n));
-  std::cout << "hover " << kHoverS << " s: z error mean " << mean * 1e3 << " mm, rms "
-            << rms * 1e3 << " mm, max " << worst * 1e3 << " mm; state age max " << age_max * 1e3
+  std::cout << "hover " << kHoverS << " s: z error mean " << mean * 1e3 << " mm, rms " << rms * 1e3
+            << " mm, max " << worst * 1e3 << " mm; state age max " << age_max * 1e3
             << " ms; rtt mean " << log.sidecar["summary"]["rtt_ms"]["mean"] << " ms\n";
   EXPECT_LT(std::abs(mean), 0.01);
   EXPECT_LT(rms, 0.03);
@@ -302,7 +304,8 @@ TEST_F(Loopback, LinkCutLandsByTheVehiclesFailsafe) {
   // And after it: the vehicle says LANDED (motors off until re-armed), the ground follows.
   bool vehicle_landed = false;
   for (std::size_t i = 0; i < log.rows.size(); ++i) {
-    vehicle_landed = vehicle_landed || log.at(i, "vehicle_state") == static_cast<double>(HL_SHIM_LANDED);
+    vehicle_landed =
+        vehicle_landed || log.at(i, "vehicle_state") == static_cast<double>(HL_SHIM_LANDED);
   }
   EXPECT_TRUE(vehicle_landed);
 }
@@ -312,7 +315,8 @@ TEST_F(Loopback, LinkCutLandsByTheVehiclesFailsafe) {
 // same name, as an unplugged and replugged USB adapter would look.
 class PtyRelay {
  public:
-  PtyRelay(std::string daemon_link, const std::string& sim_pty) : daemon_link_(std::move(daemon_link)) {
+  PtyRelay(std::string daemon_link, const std::string& sim_pty)
+      : daemon_link_(std::move(daemon_link)) {
     sim_fd_ = ::open(sim_pty.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (sim_fd_ < 0) throw std::runtime_error("cannot open the simulator's pty " + sim_pty);
     termios t{};
@@ -347,11 +351,13 @@ class PtyRelay {
       if (::poll(fds, 2, 5) <= 0) continue;
       if (fds[0].revents & POLLIN) {
         const ssize_t n = ::read(sim_fd_, buffer, sizeof buffer);
-        if (n > 0) [[maybe_unused]] auto w = ::write(daemon_side_->master(), buffer, static_cast<std::size_t>(n));
+        if (n > 0) [[maybe_unused]]
+          auto w = ::write(daemon_side_->master(), buffer, static_cast<std::size_t>(n));
       }
       if (fds[1].revents & POLLIN) {
         const ssize_t n = ::read(daemon_side_->master(), buffer, sizeof buffer);
-        if (n > 0) [[maybe_unused]] auto w = ::write(sim_fd_, buffer, static_cast<std::size_t>(n));
+        if (n > 0) [[maybe_unused]]
+          auto w = ::write(sim_fd_, buffer, static_cast<std::size_t>(n));
       }
     }
   }
@@ -367,18 +373,18 @@ class PtyRelay {
 TEST_F(Loopback, SerialPtyClosedAndReopenedIsRecoveredInFlight) {
   // The simulator by hand, the daemon on a pty of the test's, bytes relayed between them.
   testing::write_json(dir_.file("scenario.json"), calm_scenario());
-  ChildProcess sim({kSim, "loopback", "--pty", dir_.file("sim-pty"), "--natnet-port", "0",
-                    "--unicast", "--key-file", dir_.file("link.key"), "--scenario",
-                    dir_.file("scenario.json")},
-                   dir_.file("sim.out"), /*pipe_stdout=*/true);
+  ChildProcess sim(
+      {kSim, "loopback", "--pty", dir_.file("sim-pty"), "--natnet-port", "0", "--unicast",
+       "--key-file", dir_.file("link.key"), "--scenario", dir_.file("scenario.json")},
+      dir_.file("sim.out"), /*pipe_stdout=*/true);
   std::optional<std::string> ready;
   while ((ready = sim.read_line(20s)) && ready->rfind("ready ", 0) != 0) {
   }
   ASSERT_TRUE(ready) << sim.output();
   const auto port = ready->substr(ready->rfind(':') + 1);
   PtyRelay relay(dir_.file("xbee"), dir_.file("sim-pty"));
-  config_["link"]["serial"] = {{"device", dir_.file("xbee")}, {"reopen_initial_ms", 20},
-                               {"reopen_max_ms", 200}};
+  config_["link"]["serial"] = {
+      {"device", dir_.file("xbee")}, {"reopen_initial_ms", 20}, {"reopen_max_ms", 200}};
   config_["mocap"] = {{"command_port", std::stoi(port)}};
   testing::write_json(dir_.file("daemon.json"), config_);
   daemon_ = std::make_unique<ChildProcess>(

@@ -9,12 +9,12 @@
 #include <filesystem>
 #include <thread>
 
+#include <gtest/gtest.h>
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/asio/read_until.hpp>
 #include <boost/asio/streambuf.hpp>
 #include <boost/asio/write.hpp>
-#include <gtest/gtest.h>
 
 namespace hoverlink::app {
 namespace {
@@ -129,8 +129,8 @@ TEST(OperatorRequestLine, EveryLineGetsOneJsonLineAndIsCounted) {
     EXPECT_EQ(text.find('\n'), text.size() - 1) << text;
     return nlohmann::json::parse(text);
   };
-  EXPECT_EQ(reply(R"({"cmd":"arm","id":"a"})"), (nlohmann::json{{"ok", true}, {"message", "arm"},
-                                                                  {"id", "a"}}));
+  EXPECT_EQ(reply(R"({"cmd":"arm","id":"a"})"),
+            (nlohmann::json{{"ok", true}, {"message", "arm"}, {"id", "a"}}));
   EXPECT_EQ(reply("{\"cmd\":\"status\"}\r")["ok"], true);
   EXPECT_EQ(stats.requests, 2U);
   EXPECT_EQ(stats.bad_requests, 0U);

@@ -6,9 +6,9 @@
 #include <fstream>
 #include <stdexcept>
 
-#include <boost/asio/executor_work_guard.hpp>
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
+#include <boost/asio/executor_work_guard.hpp>
 
 #include "app/config.hpp"
 
@@ -88,8 +88,8 @@ FlightRig::FlightRig(RigOptions options) : options_(std::move(options)) {
   daemon_options.config_path = "(benchmark rig)";
   daemon_options.config_document = document;
   daemon_options.handle_signals = false;
-  daemon_ = std::make_unique<app::Daemon>(daemon_io_, app::parse_daemon_config(document),
-                                          daemon_options);
+  daemon_ =
+      std::make_unique<app::Daemon>(daemon_io_, app::parse_daemon_config(document), daemon_options);
   traces_.resize(options_.max_frames);
   daemon_->on_command_written = [this](const app::Daemon::CommandTrace& t) {
     const std::size_t i = traced_.load(std::memory_order_relaxed);
@@ -198,14 +198,17 @@ void FlightRig::take_off() {
              s["mocap"]["valid"].get<bool>();
     });
   });
-  for (const auto& [command, mode] : {std::pair{"arm", ground::Mode::armed},
-                                      std::pair{"takeoff", ground::Mode::flying}}) {
-    const auto reply = on_daemon([&](app::Daemon& d) { return d.handle_operator({{"cmd", command}}); });
+  for (const auto& [command, mode] :
+       {std::pair{"arm", ground::Mode::armed}, std::pair{"takeoff", ground::Mode::flying}}) {
+    const auto reply = on_daemon([&](app::Daemon& d) {
+      return d.handle_operator({{"cmd", command}});
+    });
     if (!reply.value("ok", false)) {
       throw std::runtime_error(std::string("benchmark rig: ") + command +
                                " refused: " + reply.dump());
     }
-    wait_for(command, [&] { return on_daemon([&](app::Daemon& d) { return d.core().mode() == mode; }); });
+    wait_for(command,
+             [&] { return on_daemon([&](app::Daemon& d) { return d.core().mode() == mode; }); });
   }
 }
 

@@ -23,11 +23,11 @@ namespace hoverlink::bench {
 class FloorForwarder {
  public:
   struct Trace {
-    std::int32_t frame = 0;          // NatNet frame number of the datagram
-    Clock::time_point kernel_rx;     // SO_TIMESTAMPNS, on the monotonic clock
-    Clock::time_point received;      // recvmsg(2) returned
-    Clock::time_point written;       // write(2) of the frame returned
-    std::string bytes;               // the frame written, without its delimiter
+    std::int32_t frame = 0;       // NatNet frame number of the datagram
+    Clock::time_point kernel_rx;  // SO_TIMESTAMPNS, on the monotonic clock
+    Clock::time_point received;   // recvmsg(2) returned
+    Clock::time_point written;    // write(2) of the frame returned
+    std::string bytes;            // the frame written, without its delimiter
   };
 
   // Opens `device` (the pty slave) raw and binds 127.0.0.1:0. Throws std::runtime_error.

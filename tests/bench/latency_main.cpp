@@ -24,10 +24,10 @@
 #include <unordered_map>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "flight_rig.hpp"
 #include "link/line_budget.hpp"
@@ -108,8 +108,9 @@ Round run_round(double rate_hz, unsigned baud, std::size_t steps, double warmup_
   options.mocap_period_s = 1.0 / rate_hz;
   options.baud = baud;
   options.with_floor = true;
-  options.max_frames = static_cast<std::size_t>(std::ceil(
-      (kSetupAllowanceS + warmup_s + kWindowSlack * static_cast<double>(steps) * period) * rate_hz));
+  options.max_frames = static_cast<std::size_t>(
+      std::ceil((kSetupAllowanceS + warmup_s + kWindowSlack * static_cast<double>(steps) * period) *
+                rate_hz));
   FlightRig rig(options);
   rig.take_off();
   std::this_thread::sleep_for(std::chrono::duration<double>(warmup_s));
@@ -120,7 +121,8 @@ Round run_round(double rate_hz, unsigned baud, std::size_t steps, double warmup_
   const auto window_start = Clock::now();
   const std::size_t first = rig.traced();
   const auto deadline =
-      window_start + std::chrono::duration<double>(kWindowSlack * static_cast<double>(steps) * period + 10.0);
+      window_start +
+      std::chrono::duration<double>(kWindowSlack * static_cast<double>(steps) * period + 10.0);
   while (rig.traced() < first + steps) {
     if (Clock::now() > deadline) {
       throw std::runtime_error(fmt::format(
@@ -175,17 +177,16 @@ Round run_round(double rate_hz, unsigned baud, std::size_t steps, double warmup_
   };
   using P = nlohmann::json::json_pointer;
   const double steps_run = delta(P("/daemon/steps"));
-  round.counters = {
-      {"daemon_steps", steps_run},
-      {"daemon_steps_started_by_a_sample", static_cast<double>(steps)},
-      {"daemon_unmatched_at_far_end", daemon_unmatched},
-      {"floor_datagrams", floor_steps},
-      {"floor_unmatched_at_far_end", floor_unmatched},
-      {"sender_errors", rig.sender().send_errors()},
-      {"serial_short_writes", delta(P("/serial/short_writes"))},
-      {"natnet_frames_missed", delta(P("/mocap/client/frames_missed"))},
-      {"natnet_parse_errors", delta(P("/mocap/client/parse_errors"))},
-      {"mode_at_end", status_after.value(P("/mode"), std::string("?"))}};
+  round.counters = {{"daemon_steps", steps_run},
+                    {"daemon_steps_started_by_a_sample", static_cast<double>(steps)},
+                    {"daemon_unmatched_at_far_end", daemon_unmatched},
+                    {"floor_datagrams", floor_steps},
+                    {"floor_unmatched_at_far_end", floor_unmatched},
+                    {"sender_errors", rig.sender().send_errors()},
+                    {"serial_short_writes", delta(P("/serial/short_writes"))},
+                    {"natnet_frames_missed", delta(P("/mocap/client/frames_missed"))},
+                    {"natnet_parse_errors", delta(P("/mocap/client/parse_errors"))},
+                    {"mode_at_end", status_after.value(P("/mode"), std::string("?"))}};
   return round;
 }
 
@@ -195,7 +196,8 @@ nlohmann::json spread(const std::vector<Round>& rounds, Spans Round::*side) {
   for (const auto& [name, pick] :
        {std::pair{"sent_to_written_us", &Spans::sent_to_written},
         std::pair{"sent_to_first_byte_us", &Spans::sent_to_first_byte}}) {
-    for (const auto& [stat, p] : {std::pair{"p50", 0.5}, std::pair{"p99", 0.99}, std::pair{"p99.9", 0.999}}) {
+    for (const auto& [stat, p] :
+         {std::pair{"p50", 0.5}, std::pair{"p99", 0.99}, std::pair{"p99.9", 0.999}}) {
       std::vector<double> values;
       for (const auto& r : rounds) {
         auto v = (r.*side).*pick;
@@ -203,9 +205,8 @@ nlohmann::json spread(const std::vector<Round>& rounds, Spans Round::*side) {
         values.push_back(nearest_rank(v, p));
       }
       std::sort(values.begin(), values.end());
-      out[name][stat] = {{"median", nearest_rank(values, 0.5)},
-                         {"min", values.front()},
-                         {"max", values.back()}};
+      out[name][stat] = {
+          {"median", nearest_rank(values, 0.5)}, {"min", values.front()}, {"max", values.back()}};
     }
   }
   return out;
@@ -216,8 +217,9 @@ nlohmann::json spread(const std::vector<Round>& rounds, Spans Round::*side) {
 
 int main(int argc, char** argv) {
   using namespace hoverlink::bench;
-  CLI::App app{"hoverlink-bench-latency: NatNet datagram -> COMMAND write and first byte on the "
-               "pty, hoverlinkd against a minimal forwarder (docs/BENCHMARKS.md)"};
+  CLI::App app{
+      "hoverlink-bench-latency: NatNet datagram -> COMMAND write and first byte on the "
+      "pty, hoverlinkd against a minimal forwarder (docs/BENCHMARKS.md)"};
   std::vector<double> rates{100.0, 360.0};
   std::size_t steps = 10000;
   std::size_t rounds = 3;
@@ -248,15 +250,18 @@ int main(int argc, char** argv) {
   nlohmann::json results = {
       {"benchmark", "end-to-end latency: NatNet datagram to COMMAND"},
       {"clock", "std::chrono::steady_clock (CLOCK_MONOTONIC), one clock for every timestamp"},
-      {"arrival", "the sender's clock just before sendto(2) (not the kernel's receive stamp); "
-                  "the floor's sent_to_kernel_rx_us shows what the loopback transfer adds"},
+      {"arrival",
+       "the sender's clock just before sendto(2) (not the kernel's receive stamp); "
+       "the floor's sent_to_kernel_rx_us shows what the loopback transfer adds"},
       {"written", "write(2) of the COMMAND (floor: of its frame) returned"},
-      {"first_byte", "read(2) on the pty master returned with the frame's first byte (a thread "
-                     "blocked in read)"},
+      {"first_byte",
+       "read(2) on the pty master returned with the frame's first byte (a thread "
+       "blocked in read)"},
       {"pty", "raw, not paced at the baud rate (a pty does not pace bytes)"},
       {"transport", "NatNet 4.1 unicast on 127.0.0.1"},
-      {"control_period", "the shortest whole multiple of the mocap period at which a COMMAND "
-                         "per step fits the line; the datagram after each boundary starts the step"},
+      {"control_period",
+       "the shortest whole multiple of the mocap period at which a COMMAND "
+       "per step fits the line; the datagram after each boundary starts the step"},
       {"percentiles", "nearest rank over all steps of all rounds"},
       {"steps_per_rate", per_round * rounds},
       {"rounds", rounds},
@@ -266,8 +271,8 @@ int main(int argc, char** argv) {
   try {
     for (std::size_t r = 0; r < rounds; ++r) {
       for (const double rate : rates) {
-        std::cerr << fmt::format("latency: round {}/{}, {:.0f} Hz, {} steps\n", r + 1, rounds,
-                                 rate, per_round);
+        std::cerr << fmt::format("latency: round {}/{}, {:.0f} Hz, {} steps\n", r + 1, rounds, rate,
+                                 per_round);
         by_rate[rate].push_back(run_round(rate, baud, per_round, warmup_s));
       }
     }
@@ -298,7 +303,8 @@ int main(int argc, char** argv) {
         {"datagrams_per_step", per_step},
         {"daemon", daemon.json()},
         {"floor", floor.json()},
-        {"rounds", {{"daemon", spread(list, &Round::daemon)}, {"floor", spread(list, &Round::floor)}}},
+        {"rounds",
+         {{"daemon", spread(list, &Round::daemon)}, {"floor", spread(list, &Round::floor)}}},
         {"p99_ratio_to_floor", {{"written", d.p99 / f.p99}, {"first_byte", db.p99 / fb.p99}}},
         {"goal",
          {{"rule", fmt::format("p99 within {}x of the floor and under {} us", kGoalRatioToFloor,

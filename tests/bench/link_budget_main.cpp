@@ -16,10 +16,10 @@
 #include <iostream>
 #include <string>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
-#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "app/config.hpp"
 #include "flight_rig.hpp"
@@ -68,10 +68,12 @@ FrameSizes measure_frames() {
     }
     return *last;
   };
-  const auto hello = deliver(ground, note(MessageType::hello, vehicle.send_hello(HL_SHIM_DISARMED, buffer)));
+  const auto hello =
+      deliver(ground, note(MessageType::hello, vehicle.send_hello(HL_SHIM_DISARMED, buffer)));
   const auto challenge = std::get<protocol::Hello>(*hello.message).challenge;
   deliver(vehicle, note(MessageType::sync, ground.send_sync(challenge, 0x5EED0001U, buffer)));
-  note(MessageType::command, ground.send(protocol::Command{4.905F, 0.5F, -0.25F, HL_CMD_FLAG_ARM}, buffer));
+  note(MessageType::command,
+       ground.send(protocol::Command{4.905F, 0.5F, -0.25F, HL_CMD_FLAG_ARM}, buffer));
   note(MessageType::heartbeat, ground.send(protocol::Heartbeat{0}, buffer));
   protocol::ParamsPage page{};
   page.generation = 1;
@@ -83,16 +85,17 @@ FrameSizes measure_frames() {
   t.battery_v = 11.8F;
   t.state = HL_SHIM_FLYING;
   note(MessageType::telemetry, vehicle.send(t, buffer));
-  note(MessageType::params_ack, vehicle.send(protocol::ParamsAck{1, 0, HL_ACK_STAGED, HL_ACK_NO_SLOT, 1}, buffer));
+  note(MessageType::params_ack,
+       vehicle.send(protocol::ParamsAck{1, 0, HL_ACK_STAGED, HL_ACK_NO_SLOT, 1}, buffer));
   // A frame shorter than 254 bytes gains exactly one COBS byte: the size does not depend on
   // the content. Checked against the protocol's own table, which must agree.
-  for (const auto type : {MessageType::command, MessageType::heartbeat, MessageType::params,
-                          MessageType::sync, MessageType::telemetry, MessageType::params_ack,
-                          MessageType::hello}) {
+  for (const auto type :
+       {MessageType::command, MessageType::heartbeat, MessageType::params, MessageType::sync,
+        MessageType::telemetry, MessageType::params_ack, MessageType::hello}) {
     const auto name = std::string(protocol::to_string(type));
     if (sizes.bytes.at(name) != protocol::wire_size(type)) {
-      throw std::runtime_error(fmt::format("{}: encoded {} bytes, protocol::wire_size says {}", name,
-                                           sizes.bytes.at(name), protocol::wire_size(type)));
+      throw std::runtime_error(fmt::format("{}: encoded {} bytes, protocol::wire_size says {}",
+                                           name, sizes.bytes.at(name), protocol::wire_size(type)));
     }
   }
   return sizes;
@@ -110,31 +113,45 @@ struct Rates {
 };
 
 nlohmann::json flow(const char* what, double bytes, double hz, double line) {
-  return {{"what", what}, {"frame_bytes", bytes}, {"rate_hz", hz}, {"bytes_per_s", bytes * hz},
+  return {{"what", what},
+          {"frame_bytes", bytes},
+          {"rate_hz", hz},
+          {"bytes_per_s", bytes * hz},
           {"line_fraction", bytes * hz / line}};
 }
 
 nlohmann::json direction(const char* name, nlohmann::json flows, double line) {
   double total = 0;
   for (const auto& f : flows) total += f["bytes_per_s"].get<double>();
-  return {{"direction", name}, {"flows", flows}, {"bytes_per_s", total},
-          {"line_bytes_per_s", line}, {"line_fraction", total / line}};
+  return {{"direction", name},
+          {"flows", flows},
+          {"bytes_per_s", total},
+          {"line_bytes_per_s", line},
+          {"line_fraction", total / line}};
 }
 
 nlohmann::json hoverlink_budget(const FrameSizes& f, const Rates& r) {
-  const auto b = [&](MessageType t) { return double(f.bytes.at(std::string(protocol::to_string(t)))); };
+  const auto b = [&](MessageType t) {
+    return double(f.bytes.at(std::string(protocol::to_string(t))));
+  };
   const double line = r.line_bytes_per_s;
   const double params_bytes = b(MessageType::params) * HL_PARAM_PAGES;
   const double acks_bytes = b(MessageType::params_ack) * HL_PARAM_PAGES;
   return {
       {"flying",
-       {direction("uplink", {flow("COMMAND every control period", b(MessageType::command), r.command_hz, line)}, line),
+       {direction(
+            "uplink",
+            {flow("COMMAND every control period", b(MessageType::command), r.command_hz, line)},
+            line),
         direction("downlink",
                   {flow("TELEMETRY", b(MessageType::telemetry), r.telemetry_hz, line),
                    flow("HELLO (in session)", b(MessageType::hello), r.hello_hz_session, line)},
                   line)}},
       {"idle_in_session",
-       {direction("uplink", {flow("HEARTBEAT (no COMMAND due)", b(MessageType::heartbeat), r.heartbeat_hz_idle, line)}, line),
+       {direction("uplink",
+                  {flow("HEARTBEAT (no COMMAND due)", b(MessageType::heartbeat),
+                        r.heartbeat_hz_idle, line)},
+                  line),
         direction("downlink",
                   {flow("TELEMETRY", b(MessageType::telemetry), r.telemetry_hz, line),
                    flow("HELLO (in session)", b(MessageType::hello), r.hello_hz_session, line)},
@@ -145,13 +162,16 @@ nlohmann::json hoverlink_budget(const FrameSizes& f, const Rates& r) {
                   flow("HELLO (in session)", b(MessageType::hello), r.hello_hz_session, line)},
                  line)},
       {"no_session_downlink",
-       direction("downlink", {flow("HELLO (no session)", b(MessageType::hello), r.hello_hz_no_session, line)}, line)},
+       direction("downlink",
+                 {flow("HELLO (no session)", b(MessageType::hello), r.hello_hz_no_session, line)},
+                 line)},
       {"session_start_one_off",
        {{"uplink_bytes", b(MessageType::sync) + params_bytes},
         {"uplink_line_s", (b(MessageType::sync) + params_bytes) / line},
         {"downlink_bytes", acks_bytes},
         {"downlink_line_s", acks_bytes / line},
-        {"what", fmt::format("SYNC + {} PARAMS pages up, {} PARAMS_ACK down", HL_PARAM_PAGES, HL_PARAM_PAGES)}}}};
+        {"what", fmt::format("SYNC + {} PARAMS pages up, {} PARAMS_ACK down", HL_PARAM_PAGES,
+                             HL_PARAM_PAGES)}}}};
 }
 
 nlohmann::json wire_times(const FrameSizes& f, const Rates& r) {
@@ -178,12 +198,18 @@ nlohmann::json mavlink_budget(const Rates& r) {
   nlohmann::json messages = nlohmann::json::array();
   for (const auto* m : {&kHeartbeat, &kSetAttitudeTarget, &kManualControl, &kAttitude,
                         &kServoOutputRaw, &kSysStatus}) {
-    messages.push_back({{"name", m->name}, {"id", m->id}, {"role", m->role},
-                        {"payload_bytes", {m->min_payload, m->max_payload}},
-                        {"wire_bytes", {wire_bytes(m->min_payload, false), wire_bytes(m->max_payload, false)}},
-                        {"wire_bytes_signed", {wire_bytes(m->min_payload, true), wire_bytes(m->max_payload, true)}},
-                        {"uart_ms", double(wire_bytes(m->max_payload, false)) * link::kBitsPerByte8N1 / r.baud * 1e3},
-                        {"uart_ms_signed", double(wire_bytes(m->max_payload, true)) * link::kBitsPerByte8N1 / r.baud * 1e3}});
+    messages.push_back(
+        {{"name", m->name},
+         {"id", m->id},
+         {"role", m->role},
+         {"payload_bytes", {m->min_payload, m->max_payload}},
+         {"wire_bytes", {wire_bytes(m->min_payload, false), wire_bytes(m->max_payload, false)}},
+         {"wire_bytes_signed",
+          {wire_bytes(m->min_payload, true), wire_bytes(m->max_payload, true)}},
+         {"uart_ms",
+          double(wire_bytes(m->max_payload, false)) * link::kBitsPerByte8N1 / r.baud * 1e3},
+         {"uart_ms_signed",
+          double(wire_bytes(m->max_payload, true)) * link::kBitsPerByte8N1 / r.baud * 1e3}});
   }
   nlohmann::json cases = nlohmann::json::array();
   for (const bool sign : {false, true}) {
@@ -196,25 +222,28 @@ nlohmann::json mavlink_budget(const Rates& r) {
         {{"signed", sign},
          {"uplink_set_attitude_target",
           direction("uplink",
-                    {flow("SET_ATTITUDE_TARGET every control period", w(kSetAttitudeTarget), r.command_hz, line),
+                    {flow("SET_ATTITUDE_TARGET every control period", w(kSetAttitudeTarget),
+                          r.command_hz, line),
                      flow("HEARTBEAT", w(kHeartbeat), kHeartbeatHz, line)},
                     line)},
-         {"uplink_manual_control",
-          direction("uplink",
-                    {flow("MANUAL_CONTROL every control period", w(kManualControl), r.command_hz, line),
-                     flow("HEARTBEAT", w(kHeartbeat), kHeartbeatHz, line)},
-                    line)},
-         {"downlink",
-          direction("downlink",
-                    {flow("ATTITUDE + SERVO_OUTPUT_RAW + SYS_STATUS", telemetry, r.telemetry_hz, line),
-                     flow("HEARTBEAT", w(kHeartbeat), kHeartbeatHz, line)},
-                    line)},
+         {"uplink_manual_control", direction("uplink",
+                                             {flow("MANUAL_CONTROL every control period",
+                                                   w(kManualControl), r.command_hz, line),
+                                              flow("HEARTBEAT", w(kHeartbeat), kHeartbeatHz, line)},
+                                             line)},
+         {"downlink", direction("downlink",
+                                {flow("ATTITUDE + SERVO_OUTPUT_RAW + SYS_STATUS", telemetry,
+                                      r.telemetry_hz, line),
+                                 flow("HEARTBEAT", w(kHeartbeat), kHeartbeatHz, line)},
+                                line)},
          {"telemetry_set_bytes", telemetry},
-         {"telemetry_set_rf_packets", (static_cast<std::size_t>(telemetry) + kXbeePacketBytes - 1) / kXbeePacketBytes}});
+         {"telemetry_set_rf_packets",
+          (static_cast<std::size_t>(telemetry) + kXbeePacketBytes - 1) / kXbeePacketBytes}});
   }
-  return {{"frame", "header 10 + payload + checksum 2 (+ signature 13); payload lengths of "
-                    "common.xml / minimal.xml (MAVLINK_MSG_ID_*_MIN_LEN .. _LEN); sizes at the "
-                    "full length (with extension fields)"},
+  return {{"frame",
+           "header 10 + payload + checksum 2 (+ signature 13); payload lengths of "
+           "common.xml / minimal.xml (MAVLINK_MSG_ID_*_MIN_LEN .. _LEN); sizes at the "
+           "full length (with extension fields)"},
           {"messages", messages},
           {"budgets", cases}};
 }
@@ -244,8 +273,9 @@ nlohmann::json measure_flight(const nlohmann::json& document, double period_s, d
   const auto rate = [&](const char* pointer) {
     return (after.value(P(pointer), 0.0) - before.value(P(pointer), 0.0)) / elapsed;
   };
-  return {{"what", "hoverlinkd in-process against the real shim on a pty (unpaced), flying, "
-                   "mocap at 100 Hz unicast; serial counters over the window"},
+  return {{"what",
+           "hoverlinkd in-process against the real shim on a pty (unpaced), flying, "
+           "mocap at 100 Hz unicast; serial counters over the window"},
           {"window_s", elapsed},
           {"mode", after.value(P("/mode"), std::string("?"))},
           {"uplink_bytes_per_s", rate("/serial/bytes_out")},
@@ -262,12 +292,14 @@ nlohmann::json measure_flight(const nlohmann::json& document, double period_s, d
 int main(int argc, char** argv) {
   using namespace hoverlink;
   using namespace hoverlink::bench;
-  CLI::App app{"hoverlink-bench-link-budget: bytes per second each way at a config's rates, "
-               "frame wire times, MAVLink's equivalents, a measured flight (docs/BENCHMARKS.md)"};
+  CLI::App app{
+      "hoverlink-bench-link-budget: bytes per second each way at a config's rates, "
+      "frame wire times, MAVLink's equivalents, a measured flight (docs/BENCHMARKS.md)"};
   std::string config_path = std::string(HOVERLINK_SOURCE_DIR) + "/config/lab.json";
   std::string out_path;
   double fly_s = 10.0;
-  app.add_option("--config", config_path, "daemon config whose rates are used")->capture_default_str();
+  app.add_option("--config", config_path, "daemon config whose rates are used")
+      ->capture_default_str();
   app.add_option("--fly-s", fly_s, "measured flight window, s (0: no flight)")
       ->check(CLI::Range(0.0, 600.0))
       ->capture_default_str();
@@ -293,7 +325,8 @@ int main(int argc, char** argv) {
     rates.hello_hz_session = 1000.0 / HL_SHIM_HELLO_PERIOD_SESSION_MS;
     rates.hello_hz_no_session = 1000.0 / HL_SHIM_HELLO_PERIOD_NO_SESSION_MS;
     // Heartbeats go out only when no frame went up for heartbeat_period_s (GroundLink::poll).
-    const bool heartbeats_while_flying = config.flight.control.period_s >= config.link.ground.heartbeat_period_s;
+    const bool heartbeats_while_flying =
+        config.flight.control.period_s >= config.link.ground.heartbeat_period_s;
 
     const FrameSizes frames = measure_frames();
     nlohmann::json results = {
@@ -327,11 +360,12 @@ int main(int argc, char** argv) {
     }
     const auto& up = results["hoverlink"]["flying"][0];
     const auto& down = results["hoverlink"]["flying"][1];
-    std::cerr << fmt::format("link budget: flying uplink {:.0f} B/s ({:.1f} %), downlink {:.0f} B/s "
-                             "({:.1f} %) of {:.0f} B/s\n",
-                             up["bytes_per_s"].get<double>(), 100 * up["line_fraction"].get<double>(),
-                             down["bytes_per_s"].get<double>(), 100 * down["line_fraction"].get<double>(),
-                             rates.line_bytes_per_s);
+    std::cerr << fmt::format(
+        "link budget: flying uplink {:.0f} B/s ({:.1f} %), downlink {:.0f} B/s "
+        "({:.1f} %) of {:.0f} B/s\n",
+        up["bytes_per_s"].get<double>(), 100 * up["line_fraction"].get<double>(),
+        down["bytes_per_s"].get<double>(), 100 * down["line_fraction"].get<double>(),
+        rates.line_bytes_per_s);
   } catch (const std::exception& e) {
     std::cerr << "hoverlink-bench-link-budget: " << e.what() << "\n";
     return 1;

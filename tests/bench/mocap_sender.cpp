@@ -26,9 +26,7 @@ sockaddr_in loopback(std::uint16_t port) {
 
 MocapSender::MocapSender(MocapStreams streams, std::int32_t body_id, const std::string& body_name,
                          natnet::Vec3f position_motive)
-    : streams_(streams),
-      daemon_frames_(streams.version),
-      floor_frames_(streams.version) {
+    : streams_(streams), daemon_frames_(streams.version), floor_frames_(streams.version) {
   for (auto* builder : {&daemon_frames_, &floor_frames_}) {
     builder->add_rigid_body(body_id, body_name);
     builder->set_rigid_body(body_id, position_motive, natnet::Quatf{0, 0, 0, 1}, true);
@@ -88,8 +86,8 @@ bool MocapSender::send(std::uint16_t port, const std::vector<std::uint8_t>& data
 }
 
 void MocapSender::run() {
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(streams_.period_s));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(streams_.period_s));
   // The first whole period boundary from now on.
   const auto now = Clock::now();
   auto k = (now - streams_.epoch) / period + 1;

@@ -26,10 +26,10 @@ namespace hoverlink::bench {
 struct MocapStreams {
   natnet::Version version{4, 1, 0, 0};
   double period_s = 0.01;
-  Clock::time_point epoch;         // the daemon's time origin: its boundaries are epoch + k T
-  std::uint16_t daemon_port = 0;   // the NatNet client's command socket (unicast frames go there)
+  Clock::time_point epoch;        // the daemon's time origin: its boundaries are epoch + k T
+  std::uint16_t daemon_port = 0;  // the NatNet client's command socket (unicast frames go there)
   std::optional<std::uint16_t> floor_port;  // the floor forwarder; none: the daemon's only
-  std::size_t max_frames = 0;      // per stream: the sender stops after this many
+  std::size_t max_frames = 0;               // per stream: the sender stops after this many
 };
 
 class MocapSender {

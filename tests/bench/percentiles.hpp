@@ -40,7 +40,7 @@ struct LatencySummary {
 }
 
 [[nodiscard]] inline nlohmann::json to_json(const LatencySummary& s) {
-  return {{"count", s.count}, {"min", s.min},   {"p50", s.p50}, {"p90", s.p90},
+  return {{"count", s.count}, {"min", s.min},    {"p50", s.p50}, {"p90", s.p90},
           {"p99", s.p99},     {"p99.9", s.p999}, {"max", s.max}, {"mean", s.mean}};
 }
 

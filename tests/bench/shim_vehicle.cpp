@@ -43,10 +43,10 @@ void ShimVehicle::tick_loop() {
   while (running_) {
     next += kTick;
     sleep_until(next);
-    const auto elapsed_ms = static_cast<std::uint32_t>(
-        std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() -
-                                                              start)
-            .count());
+    const auto elapsed_ms =
+        static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                       std::chrono::steady_clock::now() - start)
+                                       .count());
     std::size_t n = 0;
     {
       std::lock_guard lock(mutex_);

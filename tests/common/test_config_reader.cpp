@@ -34,14 +34,18 @@ TEST(ConfigReader, ReadsValidValuesAndDefaults) {
 TEST(ConfigReader, OutOfRangeNamesPathAndAllowedRange) {
   const json doc = json::parse(R"({"mass_kg": 0})");
   ConfigReader reader(doc, "/vehicle");
-  EXPECT_EQ(error_of([&] { reader.number("mass_kg", {0.05, 50, "kg"}); }),
+  EXPECT_EQ(error_of([&] {
+              reader.number("mass_kg", {0.05, 50, "kg"});
+            }),
             "config error at /vehicle/mass_kg: 0 is out of range; allowed: 0.05 to 50 (kg)");
 }
 
 TEST(ConfigReader, WrongTypeAndMissingKeyAreErrors) {
   const json doc = json::parse(R"({"mass_kg": "heavy"})");
   ConfigReader reader(doc, "/vehicle");
-  EXPECT_EQ(error_of([&] { reader.number("mass_kg", {0, 1}); }),
+  EXPECT_EQ(error_of([&] {
+              reader.number("mass_kg", {0, 1});
+            }),
             "config error at /vehicle/mass_kg: expected a number, found \"heavy\"");
   EXPECT_EQ(error_of([&] { reader.boolean("armed"); }),
             "config error at /vehicle/armed: required key is missing");
@@ -66,7 +70,9 @@ TEST(ConfigReader, ObjectWithNoKeysSaysSo) {
 TEST(ConfigReader, ChoiceListsAllowedValues) {
   const json doc = json::parse(R"({"controller": "mpc"})");
   ConfigReader reader(doc, "/control");
-  EXPECT_EQ(error_of([&] { reader.choice("controller", {"oic", "lqr", "pid"}); }),
+  EXPECT_EQ(error_of([&] {
+              reader.choice("controller", {"oic", "lqr", "pid"});
+            }),
             "config error at /control/controller: \"mpc\" is not allowed; allowed: \"oic\", "
             "\"lqr\", \"pid\"");
 }
@@ -74,9 +80,13 @@ TEST(ConfigReader, ChoiceListsAllowedValues) {
 TEST(ConfigReader, ArraysCheckSizeAndEachElement) {
   const json doc = json::parse(R"({"q": [50, 1, -1], "r": [1, 2]})");
   ConfigReader reader(doc, "/oic/z");
-  EXPECT_EQ(error_of([&] { reader.numbers("q", 3, {0, 1e6}); }),
+  EXPECT_EQ(error_of([&] {
+              reader.numbers("q", 3, {0, 1e6});
+            }),
             "config error at /oic/z/q/2: -1 is out of range; allowed: 0 to 1e+06");
-  EXPECT_EQ(error_of([&] { reader.numbers("r", 3, {0, 1e6}); }),
+  EXPECT_EQ(error_of([&] {
+              reader.numbers("r", 3, {0, 1e6});
+            }),
             "config error at /oic/z/r: expected an array of 3 numbers, found [1,2]");
 }
 
@@ -86,7 +96,9 @@ TEST(ConfigReader, NestedChildrenCarryTheirIndexInThePath) {
   auto points = reader.children("waypoints");
   ASSERT_EQ(points.size(), 2U);
   EXPECT_DOUBLE_EQ(points[0].number("z", {0, 3, "m"}), 0.3);
-  EXPECT_EQ(error_of([&] { points[1].number("z", {0, 3, "m"}); }),
+  EXPECT_EQ(error_of([&] {
+              points[1].number("z", {0, 3, "m"});
+            }),
             "config error at /reference/waypoints/1/z: -4 is out of range; allowed: 0 to 3 (m)");
 }
 

@@ -42,10 +42,12 @@ const Shipped& shipped() {
 // configured form, Q = diag(q), R = r.
 void BM_Dare(benchmark::State& state, Subsystem s) {
   const auto& cfg = shipped();
-  const LinearModel model = augmented_model(s, cfg.control.form, cfg.control.period_s,
-                                            cfg.vehicle.gravity_m_s2);
+  const LinearModel model =
+      augmented_model(s, cfg.control.form, cfg.control.period_s, cfg.vehicle.gravity_m_s2);
   const SubsystemWeights& w = cfg.control.weights_of(s);
-  const Eigen::MatrixXd Q = Eigen::Map<const Eigen::VectorXd>(w.q.data(), static_cast<Eigen::Index>(w.q.size())).asDiagonal();
+  const Eigen::MatrixXd Q =
+      Eigen::Map<const Eigen::VectorXd>(w.q.data(), static_cast<Eigen::Index>(w.q.size()))
+          .asDiagonal();
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, w.r);
   DareOptions options;
   options.state_names = model.states;
@@ -89,7 +91,8 @@ void BM_ControllerStep(benchmark::State& state) {
   std::size_t k = 0;
   for (auto _ : state) {
     const double phase = 0.37 * static_cast<double>(k++ % 1000);
-    vehicle.position = Eigen::Vector3d(0.01 * std::sin(phase), 0.01 * std::cos(phase), 0.3 + 0.005 * std::sin(2 * phase));
+    vehicle.position = Eigen::Vector3d(0.01 * std::sin(phase), 0.01 * std::cos(phase),
+                                       0.3 + 0.005 * std::sin(2 * phase));
     vehicle.angles.phi = 0.01 * std::cos(phase);
     vehicle.angles.theta = -0.01 * std::sin(phase);
     t += cfg.control.period_s;

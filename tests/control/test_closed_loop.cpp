@@ -33,8 +33,8 @@ struct FlightRun {
 
 // Hover at (0, 0, 0.3) with a disturbance acceleration `d` on `axis` during [t0, t1).
 FlightRun hover_with_disturbance(ControllerKind kind, ControlConfig config, const VehicleLimits& v,
-                           int axis, double d, double t0, double t1, double duration,
-                           double psi = 0.0) {
+                                 int axis, double d, double t0, double t1, double duration,
+                                 double psi = 0.0) {
   const ControlDesign design = design_controllers(config, v.gravity);
   auto controller = make_controller(kind, config, design, v);
   FlightRun r;
@@ -78,7 +78,8 @@ TEST(ClosedLoop, OicRemovesConstantDisturbances) {
   const ControlConfig c = default_control_config();
   for (int axis = 0; axis < 3; ++axis) {
     const double d = axis == 2 ? -0.8 : 0.6;  // thrust deficit (mass error), steady wind
-    const FlightRun r = hover_with_disturbance(ControllerKind::oic, c, vehicle(), axis, d, 0.0, 1e9, 150.0);
+    const FlightRun r =
+        hover_with_disturbance(ControllerKind::oic, c, vehicle(), axis, d, 0.0, 1e9, 150.0);
     EXPECT_LT(position_error(r), 1e-4) << "axis " << axis;
     EXPECT_LT(r.plant.v.norm(), 1e-4);
   }
@@ -91,7 +92,8 @@ TEST(ClosedLoop, PlainLqrKeepsTheSteadyStateErrorItPredicts) {
   // z: u1 = -k_z e = -d  ->  e = d / k_z.
   {
     const double d = -0.8;
-    const FlightRun r = hover_with_disturbance(ControllerKind::lqr, c, vehicle(), 2, d, 0.0, 1e9, 60.0);
+    const FlightRun r =
+        hover_with_disturbance(ControllerKind::lqr, c, vehicle(), 2, d, 0.0, 1e9, 60.0);
     const double k = design.lqr_of(Subsystem::z).gain()(0);
     EXPECT_NEAR(r.plant.p.z() - 0.3, d / k, 1e-6);
     EXPECT_GT(std::abs(r.plant.p.z() - 0.3), 0.5);
@@ -99,7 +101,8 @@ TEST(ClosedLoop, PlainLqrKeepsTheSteadyStateErrorItPredicts) {
   // x: tau = 0 with theta = d / g  ->  e = -k_theta d / (g k_x).
   {
     const double d = 0.6;
-    const FlightRun r = hover_with_disturbance(ControllerKind::lqr, c, vehicle(), 0, d, 0.0, 1e9, 60.0);
+    const FlightRun r =
+        hover_with_disturbance(ControllerKind::lqr, c, vehicle(), 0, d, 0.0, 1e9, 60.0);
     const Eigen::RowVectorXd k = design.lqr_of(Subsystem::x_theta).gain();
     EXPECT_NEAR(r.plant.p.x(), -k(2) * d / (g * k(0)), 1e-6);
     EXPECT_GT(std::abs(r.plant.p.x()), 0.3);
@@ -110,7 +113,7 @@ TEST(ClosedLoop, PidRemovesConstantDisturbancesToo) {
   const ControlConfig c = default_control_config();
   for (int axis = 0; axis < 3; ++axis) {
     const FlightRun r = hover_with_disturbance(ControllerKind::pid, c, vehicle(), axis,
-                                         axis == 2 ? -0.8 : 0.6, 0.0, 1e9, 150.0);
+                                               axis == 2 ? -0.8 : 0.6, 0.0, 1e9, 150.0);
     EXPECT_LT(position_error(r), 1e-4) << "axis " << axis;
   }
 }
@@ -128,13 +131,15 @@ TEST(ClosedLoop, AntiWindupBoundsTheRecoveryAfterATiltSaturatingGust) {
     const FlightRun without = hover_with_disturbance(kind, c, vehicle(), 0, 4.5, 5.0, 6.0, 60.0);
     ControlConfig linear = default_control_config();
     linear.limits.max_tilt_rad = 1.2;
-    const FlightRun unsaturated = hover_with_disturbance(kind, linear, vehicle(), 0, 4.5, 5.0, 6.0, 60.0);
+    const FlightRun unsaturated =
+        hover_with_disturbance(kind, linear, vehicle(), 0, 4.5, 5.0, 6.0, 60.0);
     ASSERT_GT(with.saturated_steps, 10) << to_string(kind);
     ASSERT_GT(with.frozen_steps, 10);
     ASSERT_EQ(unsaturated.saturated_steps, 0);
-    std::printf("%s gust: peak %.3f m; recovery overshoot %.3f m with anti-windup, %.3f m without, "
-                "%.3f m unsaturated\n",
-                to_string(kind), with.peak, with.overshoot, without.overshoot, unsaturated.overshoot);
+    std::printf(
+        "%s gust: peak %.3f m; recovery overshoot %.3f m with anti-windup, %.3f m without, "
+        "%.3f m unsaturated\n",
+        to_string(kind), with.peak, with.overshoot, without.overshoot, unsaturated.overshoot);
     EXPECT_LE(with.overshoot, 0.30 * with.peak);
     EXPECT_LE(with.overshoot, 1.05 * unsaturated.overshoot + 0.005);
     EXPECT_GT(without.overshoot, 1.5 * with.overshoot);
@@ -148,14 +153,16 @@ TEST(ClosedLoop, AntiWindupBoundsTheRecoveryAfterAThrustSaturatingDowndraft) {
     // -4.5 m/s^2 for 2 s with 1.3 m g of thrust (0.3 g = 2.9 m/s^2 of margin).
     const FlightRun with = hover_with_disturbance(kind, c, vehicle(1.3), 2, -4.5, 5.0, 7.0, 120.0);
     c.limits.conditional_integration = false;
-    const FlightRun without = hover_with_disturbance(kind, c, vehicle(1.3), 2, -4.5, 5.0, 7.0, 120.0);
-    const FlightRun unsaturated =
-        hover_with_disturbance(kind, default_control_config(), vehicle(10.0), 2, -4.5, 5.0, 7.0, 120.0);
+    const FlightRun without =
+        hover_with_disturbance(kind, c, vehicle(1.3), 2, -4.5, 5.0, 7.0, 120.0);
+    const FlightRun unsaturated = hover_with_disturbance(kind, default_control_config(),
+                                                         vehicle(10.0), 2, -4.5, 5.0, 7.0, 120.0);
     ASSERT_GT(with.saturated_steps, 10) << to_string(kind);
     ASSERT_EQ(unsaturated.saturated_steps, 0);
-    std::printf("%s downdraft: peak %.3f m; recovery overshoot %.3f m with anti-windup, %.3f m "
-                "without, %.3f m unsaturated\n",
-                to_string(kind), with.peak, with.overshoot, without.overshoot, unsaturated.overshoot);
+    std::printf(
+        "%s downdraft: peak %.3f m; recovery overshoot %.3f m with anti-windup, %.3f m "
+        "without, %.3f m unsaturated\n",
+        to_string(kind), with.peak, with.overshoot, without.overshoot, unsaturated.overshoot);
     EXPECT_LE(with.overshoot, 0.30 * with.peak);
     EXPECT_LE(with.overshoot, 1.05 * unsaturated.overshoot + 0.005);
     EXPECT_GT(without.overshoot, 1.5 * with.overshoot);
@@ -190,8 +197,8 @@ TEST(ClosedLoop, HeadingFrameKeepsTheLoopStableAtAnyYaw) {
   const ControlConfig c = default_control_config();
   for (const double psi : {0.5, std::numbers::pi / 2.0, 2.5, -2.0}) {
     for (int axis = 0; axis < 2; ++axis) {
-      const FlightRun r = hover_with_disturbance(ControllerKind::oic, c, vehicle(), axis, 0.6, 0.0, 1e9,
-                                           100.0, psi);
+      const FlightRun r = hover_with_disturbance(ControllerKind::oic, c, vehicle(), axis, 0.6, 0.0,
+                                                 1e9, 100.0, psi);
       EXPECT_LT(position_error(r), 1e-4) << "psi " << psi << " axis " << axis;
     }
   }
@@ -200,7 +207,8 @@ TEST(ClosedLoop, HeadingFrameKeepsTheLoopStableAtAnyYaw) {
 TEST(ClosedLoop, SignsFollowTheConvention) {
   const ControlConfig c = default_control_config();
   const ControlDesign design = design_controllers(c, vehicle().gravity);
-  for (const ControllerKind kind : {ControllerKind::oic, ControllerKind::lqr, ControllerKind::pid}) {
+  for (const ControllerKind kind :
+       {ControllerKind::oic, ControllerKind::lqr, ControllerKind::pid}) {
     auto controller = make_controller(kind, c, design, vehicle());
     VehicleState s;
     s.position = {0.2, 0.0, 0.3};  // ahead of the reference in +x
@@ -213,7 +221,8 @@ TEST(ClosedLoop, SignsFollowTheConvention) {
     EXPECT_LT(controller->step(0.0, s, ref).command.tau_phi, 0.0) << to_string(kind);
     controller->reset();
     s.position = {0.0, 0.0, 0.2};  // below: more thrust than hover
-    EXPECT_GT(controller->step(0.0, s, ref).command.thrust_n, vehicle().mass_kg * vehicle().gravity);
+    EXPECT_GT(controller->step(0.0, s, ref).command.thrust_n,
+              vehicle().mass_kg * vehicle().gravity);
   }
 }
 
@@ -266,7 +275,8 @@ TEST(ClosedLoop, ResetOnArmingClearsTheIntegrators) {
 TEST(ClosedLoop, NonFiniteInputGivesASafeCommand) {
   const ControlConfig c = default_control_config();
   const ControlDesign design = design_controllers(c, vehicle().gravity);
-  for (const ControllerKind kind : {ControllerKind::oic, ControllerKind::lqr, ControllerKind::pid}) {
+  for (const ControllerKind kind :
+       {ControllerKind::oic, ControllerKind::lqr, ControllerKind::pid}) {
     auto controller = make_controller(kind, c, design, vehicle());
     VehicleState s;
     s.position.x() = std::numeric_limits<double>::quiet_NaN();
@@ -286,7 +296,8 @@ TEST(ClosedLoop, ReferenceFeedForwardTracksARampWithoutLag) {
   // A constant-velocity reference with velocity feed-forward: no steady lag for OIC and PID.
   const ControlConfig c = default_control_config();
   const ControlDesign design = design_controllers(c, vehicle().gravity);
-  for (const ControllerKind kind : {ControllerKind::oic, ControllerKind::pid, ControllerKind::lqr}) {
+  for (const ControllerKind kind :
+       {ControllerKind::oic, ControllerKind::pid, ControllerKind::lqr}) {
     auto controller = make_controller(kind, c, design, vehicle());
     LinearPlant plant;
     plant.p = {0.0, 0.0, 0.3};
@@ -310,7 +321,8 @@ TEST(ClosedLoop, TiltTargetIsBoundedForLargeErrors) {
   // 5 m away: the linear law would ask for about k_x * 5 / k_theta = 0.9 rad of tilt.
   const ControlConfig c = default_control_config();
   const ControlDesign design = design_controllers(c, vehicle().gravity);
-  for (const ControllerKind kind : {ControllerKind::oic, ControllerKind::lqr, ControllerKind::pid}) {
+  for (const ControllerKind kind :
+       {ControllerKind::oic, ControllerKind::lqr, ControllerKind::pid}) {
     auto controller = make_controller(kind, c, design, vehicle());
     LinearPlant plant;
     plant.p = {0.0, 0.0, 0.3};

@@ -51,13 +51,15 @@ TEST(ControlConfig, EmptySectionGivesTheDefaults) {
   expect_same(parse_control_config(reader), default_control_config());
   EXPECT_EQ(default_control_config().weights_of(Subsystem::z).q, (std::vector<double>{50, 1, 1}));
   EXPECT_EQ(default_control_config().weights_of(Subsystem::z).r, 490.0);
-  EXPECT_EQ(default_control_config().weights_of(Subsystem::psi).q, (std::vector<double>{18, 171, 0.1}));
+  EXPECT_EQ(default_control_config().weights_of(Subsystem::psi).q,
+            (std::vector<double>{18, 171, 0.1}));
   EXPECT_EQ(default_control_config().weights_of(Subsystem::x_theta).r, 40.0);
   EXPECT_EQ(default_control_config().weights_of(Subsystem::y_phi).r, 31.0);
 }
 
 TEST(ControlConfig, TheDefaultFileSpellsOutTheDefaults) {
-  const json doc = ConfigReader::load_file(std::string(HOVERLINK_SOURCE_DIR) + "/config/control.json");
+  const json doc =
+      ConfigReader::load_file(std::string(HOVERLINK_SOURCE_DIR) + "/config/control.json");
   ConfigReader reader(doc.at("control"), "/control");
   expect_same(parse_control_config(reader), default_control_config());
 }
@@ -74,8 +76,9 @@ TEST(ControlConfig, SelectsControllerAndForm) {
 }
 
 TEST(ControlConfig, ErrorsNameTheKeyPath) {
-  EXPECT_NE(error_of(R"({"controller": "mpc"})").find("/control/controller: \"mpc\" is not allowed"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(R"({"controller": "mpc"})").find("/control/controller: \"mpc\" is not allowed"),
+      std::string::npos);
   EXPECT_NE(error_of(R"({"weights": {"z": {"q": [50, 1]}}})")
                 .find("/control/weights/z/q: expected an array of 3 numbers"),
             std::string::npos);
@@ -83,14 +86,18 @@ TEST(ControlConfig, ErrorsNameTheKeyPath) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"weights": {"zz": {}}})").find("/control/weights/zz: unknown key"),
             std::string::npos);
-  EXPECT_NE(error_of(R"({"limits": {"max_tilt": 0.3}})").find("/control/limits/max_tilt: unknown key"),
+  EXPECT_NE(
+      error_of(R"({"limits": {"max_tilt": 0.3}})").find("/control/limits/max_tilt: unknown key"),
+      std::string::npos);
+  EXPECT_NE(error_of(R"({"weights": {"z": {"r": 0}}})").find("/control/weights/z/r"),
             std::string::npos);
-  EXPECT_NE(error_of(R"({"weights": {"z": {"r": 0}}})").find("/control/weights/z/r"), std::string::npos);
-  EXPECT_NE(error_of(R"({"pid": {"tuning": "manual"}})").find("/control/pid/gains: required key is missing"),
+  EXPECT_NE(error_of(R"({"pid": {"tuning": "manual"}})")
+                .find("/control/pid/gains: required key is missing"),
             std::string::npos);
   EXPECT_NE(error_of(R"({"pid": {"gains": {}}})").find("only read with \"tuning\": \"manual\""),
             std::string::npos);
-  EXPECT_NE(error_of(R"({"period": 0.05})").find("/control/period: unknown key"), std::string::npos);
+  EXPECT_NE(error_of(R"({"period": 0.05})").find("/control/period: unknown key"),
+            std::string::npos);
 }
 
 TEST(ControlConfig, ManualPidGains) {

@@ -36,8 +36,8 @@ Eigen::MatrixXd riccati_iteration(const Eigen::MatrixXd& A, const Eigen::MatrixX
 }
 
 void expect_good_solution(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                          const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R,
-                          const DareSolution& s, double residual_limit = 1e-10) {
+                          const Eigen::MatrixXd& Q, const Eigen::MatrixXd& R, const DareSolution& s,
+                          double residual_limit = 1e-10) {
   EXPECT_LE(s.relative_residual, residual_limit);
   EXPECT_LE(dare_relative_residual(A, B, Q, R, s.P), residual_limit);
   EXPECT_EQ(s.P, s.P.transpose());
@@ -194,7 +194,8 @@ TEST(Dare, UnstableUncontrollableModeIsRefusedNamingIt) {
   DareOptions options;
   options.state_names = {"drift", "driven"};
   try {
-    (void)solve_dare(A, B, Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(1, 1), options);
+    (void)solve_dare(A, B, Eigen::MatrixXd::Identity(2, 2), Eigen::MatrixXd::Identity(1, 1),
+                     options);
     FAIL();
   } catch (const DareError& e) {
     EXPECT_EQ(e.kind(), DareError::Kind::not_stabilizable);
@@ -255,7 +256,8 @@ TEST(Dare, UndetectableMarginalModeIsRefused) {
     EXPECT_NE(std::string(e.what()).find("sigma_z"), std::string::npos) << e.what();
     for (const Mode& mode : e.modes()) {  // right eigenvectors: A v = v, Q v = 0
       const Eigen::VectorXcd v = mode.vector;
-      EXPECT_LT(((m.A.cast<std::complex<double>>() - Eigen::MatrixXcd::Identity(3, 3)) * v).norm(), 1e-12);
+      EXPECT_LT(((m.A.cast<std::complex<double>>() - Eigen::MatrixXcd::Identity(3, 3)) * v).norm(),
+                1e-12);
       EXPECT_LT((Q.cast<std::complex<double>>() * v).norm(), 1e-12);
     }
   }
@@ -277,7 +279,8 @@ TEST(Dare, PreconditionsAreCheckedWithClearErrors) {
   using Kind = DareError::Kind;
   EXPECT_EQ(kind_of([&] { (void)solve_dare(A, B, Eigen::MatrixXd::Identity(3, 3), R); }),
             Kind::bad_dimensions);
-  EXPECT_EQ(kind_of([&] { (void)solve_dare(Eigen::MatrixXd(2, 3), B, Q, R); }), Kind::bad_dimensions);
+  EXPECT_EQ(kind_of([&] { (void)solve_dare(Eigen::MatrixXd(2, 3), B, Q, R); }),
+            Kind::bad_dimensions);
   EXPECT_EQ(kind_of([&] { (void)solve_dare(A, Eigen::MatrixXd(2, 0), Q, Eigen::MatrixXd(0, 0)); }),
             Kind::bad_dimensions);
   Eigen::MatrixXd nan_a = A;
@@ -289,7 +292,8 @@ TEST(Dare, PreconditionsAreCheckedWithClearErrors) {
   Eigen::MatrixXd q_indef = Q;
   q_indef(1, 1) = -0.01;
   EXPECT_EQ(kind_of([&] { (void)solve_dare(A, B, q_indef, R); }), Kind::q_not_psd);
-  EXPECT_EQ(kind_of([&] { (void)solve_dare(A, B, Q, Eigen::MatrixXd::Zero(1, 1)); }), Kind::r_not_pd);
+  EXPECT_EQ(kind_of([&] { (void)solve_dare(A, B, Q, Eigen::MatrixXd::Zero(1, 1)); }),
+            Kind::r_not_pd);
   EXPECT_EQ(kind_of([&] { (void)solve_dare(A, B, Q, -R); }), Kind::r_not_pd);
   Eigen::MatrixXd r2(2, 2);
   r2 << 1.0, 0.3, 0.0, 1.0;
@@ -316,7 +320,8 @@ TEST(Dare, PbhFindsTheFactsModesOnTheLiteralXTheta) {
   basis(2, 1) = -1.0;
   basis(6, 2) = 1.0;
   basis(1, 2) = 1.0 / kG;
-  const Eigen::MatrixXd projector = basis * (basis.transpose() * basis).inverse() * basis.transpose();
+  const Eigen::MatrixXd projector =
+      basis * (basis.transpose() * basis).inverse() * basis.transpose();
   for (const Mode& mode : modes) {
     const Eigen::VectorXd v = mode.vector.real();
     EXPECT_LT((v - projector * v).norm(), 1e-10);

@@ -58,7 +58,8 @@ TEST(Design, DefaultGainsAndPoles) {
   // The x-theta poles: attitude pair ~7.5 rad/s, position pair ~1.5 rad/s, integrator ~0.37.
   std::vector<double> wn;
   for (Eigen::Index i = 0; i < 5; ++i) {
-    wn.push_back(std::abs(std::log(d.oic_of(Subsystem::x_theta).solution.closed_loop_eigenvalues(i))) / kT);
+    wn.push_back(
+        std::abs(std::log(d.oic_of(Subsystem::x_theta).solution.closed_loop_eigenvalues(i))) / kT);
   }
   std::sort(wn.begin(), wn.end());
   EXPECT_NEAR(wn[0], 0.37, 0.01);
@@ -155,7 +156,8 @@ TEST(Design, IntegratorClampsMatchTheAccelerationAuthority) {
   // z: k_sigma * sigma_max = the acceleration limit.
   EXPECT_NEAR(kz(2) * d.oic_sigma_limit[0], c.limits.integral_limit_z_mps2, 1e-12);
   // x: the tilt the integrator holds at its clamp is a_max / g.
-  EXPECT_NEAR(std::abs(kx(4)) * d.oic_sigma_limit[1] / kx(2), c.limits.integral_limit_xy_mps2 / kG, 1e-12);
+  EXPECT_NEAR(std::abs(kx(4)) * d.oic_sigma_limit[1] / kx(2), c.limits.integral_limit_xy_mps2 / kG,
+              1e-12);
   EXPECT_NEAR(d.pid.gains.z.ki * d.pid_sigma_limit[0], c.limits.integral_limit_z_mps2, 1e-12);
 }
 
@@ -185,8 +187,9 @@ TEST(Design, PaperLiteralIsRefusedWithTheSubsystemNamed) {
     const std::string what = e.what();
     EXPECT_EQ(what.rfind("z subsystem (paper_literal): DARE: (A, B) is not stabilizable", 0), 0U)
         << what;
-    for (const char* name : {"\nx_theta subsystem (paper_literal)", "\ny_phi subsystem (paper_literal)",
-                             "\npsi subsystem (paper_literal)"}) {
+    for (const char* name :
+         {"\nx_theta subsystem (paper_literal)", "\ny_phi subsystem (paper_literal)",
+          "\npsi subsystem (paper_literal)"}) {
       EXPECT_NE(what.find(name), std::string::npos) << name;
     }
     EXPECT_EQ(e.modes().size(), 1U + 3U + 3U + 1U);

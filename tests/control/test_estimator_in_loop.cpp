@@ -24,9 +24,9 @@ using estimation::FilterKind;
 struct LoopResult {
   double horizontal_rms_m = 0.0;  // per axis, x and y
   double vertical_rms_m = 0.0;
-  double tau_rms = 0.0;         // rad/s^2, per axis (phi, theta)
-  double tau_step_rms = 0.0;    // rms change between periods: actuator jitter
-  double thrust_rms_n = 0.0;    // rms deviation from hover thrust
+  double tau_rms = 0.0;       // rad/s^2, per axis (phi, theta)
+  double tau_step_rms = 0.0;  // rms change between periods: actuator jitter
+  double thrust_rms_n = 0.0;  // rms deviation from hover thrust
 };
 
 enum class Feedback { kalman, finite_difference, truth };
@@ -40,7 +40,8 @@ LoopResult fly(Feedback feedback, ControllerKind kind, std::uint64_t seed) {
   const ControlDesign design = design_controllers(config, v.gravity);
   auto controller = make_controller(kind, config, design, v);
   estimation::EstimatorConfig ec;
-  ec.filter = feedback == Feedback::finite_difference ? FilterKind::finite_difference : FilterKind::kalman;
+  ec.filter =
+      feedback == Feedback::finite_difference ? FilterKind::finite_difference : FilterKind::kalman;
   estimation::Estimator estimator(ec);
 
   std::mt19937_64 rng(seed);
@@ -51,11 +52,11 @@ LoopResult fly(Feedback feedback, ControllerKind kind, std::uint64_t seed) {
   plant.p = {0.0, 0.0, 0.3};
   Reference ref;
   ref.position = plant.p;
-  const double h = 0.001;                   // plant step
-  const int per_sample = 10;                // mocap every 10 ms
-  const int per_control = 50;               // control every 50 ms
-  const int latency = 10;                   // mocap latency, steps
-  const int link = 15;                      // command applied 15 ms after the step
+  const double h = 0.001;      // plant step
+  const int per_sample = 10;   // mocap every 10 ms
+  const int per_control = 50;  // control every 50 ms
+  const int latency = 10;      // mocap latency, steps
+  const int link = 15;         // command applied 15 ms after the step
   Command applied{v.mass_kg * v.gravity, 0.0, 0.0};
   std::deque<std::pair<int, estimation::PoseSample>> in_flight;
   std::deque<std::pair<int, Command>> commands;
@@ -72,7 +73,8 @@ LoopResult fly(Feedback feedback, ControllerKind kind, std::uint64_t seed) {
     if (k % per_sample == 0) {
       estimation::PoseSample s;
       s.time_s = t;
-      s.position_m = plant.p + Eigen::Vector3d(position_noise(rng), position_noise(rng), position_noise(rng));
+      s.position_m =
+          plant.p + Eigen::Vector3d(position_noise(rng), position_noise(rng), position_noise(rng));
       const Eigen::Vector3d n(attitude_noise(rng), attitude_noise(rng), attitude_noise(rng));
       s.orientation = estimation::quaternion_from_angles({plant.phi, plant.theta, plant.psi}) *
                       Eigen::Quaterniond(Eigen::AngleAxisd(n.norm(), n.normalized()));
@@ -83,8 +85,8 @@ LoopResult fly(Feedback feedback, ControllerKind kind, std::uint64_t seed) {
       in_flight.pop_front();
     }
     if (k % per_control == 0 && k > 0) {
-      const VehicleState state = feedback == Feedback::truth ? plant.state()
-                                                             : from_estimate(estimator.estimate(t));
+      const VehicleState state =
+          feedback == Feedback::truth ? plant.state() : from_estimate(estimator.estimate(t));
       const Command c = controller->step(t, state, ref).command;
       commands.emplace_back(k + link, c);
       if (t > 10.0) {
@@ -127,7 +129,8 @@ TEST(EstimatorInTheLoop, KalmanGivesTheBetterLoop) {
                   name, r.horizontal_rms_m * 1000.0, r.vertical_rms_m * 1000.0, r.tau_rms,
                   r.tau_step_rms, r.thrust_rms_n);
     };
-    std::printf("| ctrl | feedback          | x,y mm   | z mm     | tau rms  | dtau rms | thrust N |\n");
+    std::printf(
+        "| ctrl | feedback          | x,y mm   | z mm     | tau rms  | dtau rms | thrust N |\n");
     row("true state", truth);
     row("kalman", kf);
     row("finite_difference", fd);

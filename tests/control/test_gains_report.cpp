@@ -32,12 +32,13 @@ TEST(GainsReport, TextHasEverySubsystemsMatrices) {
   std::ostringstream err;
   ASSERT_EQ(run_gains_command(kDefaultConfig, false, vehicle(), out, err), 0) << err.str();
   const std::string text = out.str();
-  for (const char* name : {"== OIC z ==", "== OIC x_theta ==", "== OIC y_phi ==", "== OIC psi =="}) {
+  for (const char* name :
+       {"== OIC z ==", "== OIC x_theta ==", "== OIC y_phi ==", "== OIC psi =="}) {
     EXPECT_NE(text.find(name), std::string::npos) << name;
   }
-  for (const char* key : {"  A =", "  B =", "  Q =", "  R =", "  K =", "  P =",
-                          "closed-loop eigenvalues of A - B K", "plain LQR", "PID baseline",
-                          "PSI_K_ANGLE", "relative residual"}) {
+  for (const char* key :
+       {"  A =", "  B =", "  Q =", "  R =", "  K =", "  P =", "closed-loop eigenvalues of A - B K",
+        "plain LQR", "PID baseline", "PSI_K_ANGLE", "relative residual"}) {
     EXPECT_NE(text.find(key), std::string::npos) << key;
   }
   EXPECT_NE(text.find("0.424756"), std::string::npos);  // K_z(0)
@@ -63,7 +64,8 @@ TEST(GainsReport, JsonCarriesTheDesign) {
   }
   EXPECT_NEAR(j["oic"]["z"]["K"][0].get<double>(), 0.424756, 1e-6);
   EXPECT_NEAR(j["oic"]["z"]["closed_loop_eigenvalues"][0]["abs"].get<double>(), 0.992966, 1e-6);
-  EXPECT_NEAR(j["yaw_upload"]["PSI_K_ANGLE"].get<double>(), j["oic"]["psi"]["K"][0].get<double>(), 0.0);
+  EXPECT_NEAR(j["yaw_upload"]["PSI_K_ANGLE"].get<double>(), j["oic"]["psi"]["K"][0].get<double>(),
+              0.0);
   EXPECT_TRUE(j["pid"]["gains"].contains("theta"));
   EXPECT_NEAR(j["vehicle"]["hover_thrust_n"].get<double>(), 0.5 * 9.80665, 1e-12);
 }
@@ -91,7 +93,8 @@ TEST(GainsReport, ConfigErrorsExitNonZero) {
   EXPECT_EQ(run_gains_command(bad, false, vehicle(), out, err), 1);
   EXPECT_NE(err.str().find("/control/weights/z/r"), std::string::npos) << err.str();
   err.str("");
-  EXPECT_EQ(run_gains_command(::testing::TempDir() + "missing.json", false, vehicle(), out, err), 1);
+  EXPECT_EQ(run_gains_command(::testing::TempDir() + "missing.json", false, vehicle(), out, err),
+            1);
   EXPECT_NE(err.str().find("cannot open"), std::string::npos) << err.str();
   err.str("");
   const std::string syntax = write_temp("syntax.json", "{\"control\": ");
@@ -102,13 +105,16 @@ TEST(GainsReport, ConfigErrorsExitNonZero) {
 TEST(GainsReport, TheProgramRunsAndFailsLikeTheFunction) {
   const std::string program = std::string(HOVERLINK_BINARY_DIR) + "/daemon/control/hoverlink-gains";
   const std::string log = ::testing::TempDir() + "gains.out";
-  EXPECT_EQ(std::system((program + " --config " + kDefaultConfig + " --json > " + log + " 2>&1").c_str()), 0);
+  EXPECT_EQ(
+      std::system((program + " --config " + kDefaultConfig + " --json > " + log + " 2>&1").c_str()),
+      0);
   std::ifstream in(log);
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_NEAR(j["oic"]["z"]["K"][0].get<double>(), 0.424756, 1e-6);
   const std::string literal =
       write_temp("literal2.json", R"({"control": {"form": "paper_literal"}})");
-  const int status = std::system((program + " --config " + literal + " > " + log + " 2>&1").c_str());
+  const int status =
+      std::system((program + " --config " + literal + " > " + log + " 2>&1").c_str());
   EXPECT_NE(status, 0);
   std::ifstream in2(log);
   const std::string text((std::istreambuf_iterator<char>(in2)), std::istreambuf_iterator<char>());

@@ -22,8 +22,10 @@ void expect_smooth(const ReferenceGenerator& g, double t0, double t1, double v_m
     EXPECT_LT((r.velocity - previous.velocity).norm(), 1.01 * h * a_max * 2.0) << t;
     // The velocity is the derivative of the position (midpoint rule, exact for piecewise
     // quadratic position away from segment joins).
-    EXPECT_LT(((r.position - previous.position) / h - 0.5 * (r.velocity + previous.velocity)).norm(),
-              1e-6 + h * a_max) << t;
+    EXPECT_LT(
+        ((r.position - previous.position) / h - 0.5 * (r.velocity + previous.velocity)).norm(),
+        1e-6 + h * a_max)
+        << t;
     EXPECT_LE(r.velocity.head<2>().cwiseAbs().maxCoeff(), v_max_xy + 1e-9);
     EXPECT_LE(std::abs(r.velocity.z()), v_max_z + 1e-9);
     EXPECT_LE(r.acceleration.cwiseAbs().maxCoeff(), a_max + 1e-12);
@@ -79,8 +81,8 @@ TEST(Reference, GotoMidMoveIsContinuous) {
   const Reference after = g.sample(3.0);
   EXPECT_LT((after.position - before.position).norm(), 1e-12);
   EXPECT_LT((after.velocity - before.velocity).norm(), 1e-12);
-  expect_smooth(g, 3.0, 12.0, c.horizontal_speed_mps, std::max(c.climb_rate_mps, c.descent_rate_mps),
-                c.max_accel_mps2);
+  expect_smooth(g, 3.0, 12.0, c.horizontal_speed_mps,
+                std::max(c.climb_rate_mps, c.descent_rate_mps), c.max_accel_mps2);
   EXPECT_LT((g.sample(20.0).position - Eigen::Vector3d(-1.0, 0.0, 0.4)).norm(), 1e-12);
   EXPECT_EQ(g.phase(20.0), FlightPhase::hover);
   // Going down uses the descent rate.

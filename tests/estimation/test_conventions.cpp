@@ -35,11 +35,10 @@ TEST(Conventions, RotationMatrixIsTheDocumentedProduct) {
         sps * cth + cps * sph * sth, cps * cph, -sps * sth + cps * sph * cth,           //
         cph * sth, -sph, cph * cth;
     // An independent construction: Eigen's AngleAxis products, with the signs of conventions.h.
-    const Eigen::Matrix3d independent =
-        (Eigen::AngleAxisd(a.psi, Eigen::Vector3d::UnitZ()) *
-         Eigen::AngleAxisd(-a.phi, Eigen::Vector3d::UnitX()) *
-         Eigen::AngleAxisd(-a.theta, Eigen::Vector3d::UnitY()))
-            .toRotationMatrix();
+    const Eigen::Matrix3d independent = (Eigen::AngleAxisd(a.psi, Eigen::Vector3d::UnitZ()) *
+                                         Eigen::AngleAxisd(-a.phi, Eigen::Vector3d::UnitX()) *
+                                         Eigen::AngleAxisd(-a.theta, Eigen::Vector3d::UnitY()))
+                                            .toRotationMatrix();
     EXPECT_LT((rotation_from_angles(a) - expected).norm(), 1e-14);
     EXPECT_LT((independent - expected).norm(), 1e-14);
     EXPECT_LT((quaternion_from_angles(a).toRotationMatrix() - expected).norm(), 1e-14);
@@ -117,7 +116,8 @@ TEST(Conventions, ZeroOrNonFiniteQuaternionGivesNaN) {
 // Body rates from R(t): [omega_B]x = R^T R' (central difference).
 Eigen::Vector3d numerical_body_rates(const PaperAngles& a, const Eigen::Vector3d& rates, double h) {
   auto at = [&](double t) {
-    return rotation_from_angles({a.phi + rates.x() * t, a.theta + rates.y() * t, a.psi + rates.z() * t});
+    return rotation_from_angles(
+        {a.phi + rates.x() * t, a.theta + rates.y() * t, a.psi + rates.z() * t});
   };
   const Eigen::Matrix3d r_dot = (at(h) - at(-h)) / (2.0 * h);
   const Eigen::Matrix3d w = at(0.0).transpose() * r_dot;
@@ -152,13 +152,15 @@ TEST(Conventions, AgreesWithTheCKinematics) {
     const float paper[3] = {static_cast<float>(eta_dot.x()), static_cast<float>(eta_dot.y()),
                             static_cast<float>(eta_dot.z())};
     float body[3];
-    hl_paper_rates_to_body_rates(static_cast<float>(a.phi), static_cast<float>(a.theta), paper, body);
+    hl_paper_rates_to_body_rates(static_cast<float>(a.phi), static_cast<float>(a.theta), paper,
+                                 body);
     const Eigen::Vector3d omega = body_rates_from_angle_rates(a, eta_dot);
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(body[k], omega(k), 2e-5);
     }
     float back[3];
-    hl_body_rates_to_paper_rates(static_cast<float>(a.phi), static_cast<float>(a.theta), body, back);
+    hl_body_rates_to_paper_rates(static_cast<float>(a.phi), static_cast<float>(a.theta), body,
+                                 back);
     for (int k = 0; k < 3; ++k) {
       EXPECT_NEAR(back[k], eta_dot(k), 2e-4);
     }

@@ -17,7 +17,8 @@ TEST(EstimationConfig, EmptySectionGivesTheDefaults) {
 }
 
 TEST(EstimationConfig, TheDefaultFileSpellsOutTheDefaults) {
-  const json doc = ConfigReader::load_file(std::string(HOVERLINK_SOURCE_DIR) + "/config/control.json");
+  const json doc =
+      ConfigReader::load_file(std::string(HOVERLINK_SOURCE_DIR) + "/config/control.json");
   ConfigReader reader(doc.at("estimation"), "/estimation");
   const EstimatorConfig c = parse_estimation_config(reader);
   const EstimatorConfig d;
@@ -59,13 +60,17 @@ TEST(EstimationConfig, UnknownKeysAndBadValuesAreErrors) {
     }
     return std::string("no error");
   };
-  EXPECT_EQ(error(R"({"filtre": "kalman"})").rfind("config error at /estimation/filtre: unknown key", 0),
-            0U);
-  EXPECT_NE(error(R"({"kalman": {"position_noise": 0.001}})").find("/estimation/kalman/position_noise: unknown key"),
+  EXPECT_EQ(
+      error(R"({"filtre": "kalman"})").rfind("config error at /estimation/filtre: unknown key", 0),
+      0U);
+  EXPECT_NE(error(R"({"kalman": {"position_noise": 0.001}})")
+                .find("/estimation/kalman/position_noise: unknown key"),
             std::string::npos);
   EXPECT_NE(error(R"({"filter": "ukf"})").find("\"ukf\" is not allowed"), std::string::npos);
-  EXPECT_NE(error(R"({"gating": {"relocation_samples": 1}})").find("out of range"), std::string::npos);
-  EXPECT_NE(error(R"({"motive_up_axis": "x"})").find("/estimation/motive_up_axis"), std::string::npos);
+  EXPECT_NE(error(R"({"gating": {"relocation_samples": 1}})").find("out of range"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"motive_up_axis": "x"})").find("/estimation/motive_up_axis"),
+            std::string::npos);
 }
 
 }  // namespace

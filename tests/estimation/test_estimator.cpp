@@ -129,7 +129,8 @@ TEST_P(EstimatorKinds, AJumpIsRejectedAndTheTrackContinues) {
   jump.position_m.x() += 0.5;  // 50 m/s for one frame: a swapped rigid body
   EXPECT_EQ(e.push(jump).reason, Rejection::position_jump);
   PoseSample flip = sample_at(1.02);
-  flip.orientation = flip.orientation * Eigen::Quaterniond(Eigen::AngleAxisd(90 * kDeg, Eigen::Vector3d::UnitX()));
+  flip.orientation =
+      flip.orientation * Eigen::Quaterniond(Eigen::AngleAxisd(90 * kDeg, Eigen::Vector3d::UnitX()));
   EXPECT_EQ(e.push(flip).reason, Rejection::attitude_jump);
   // A small glitch within the speed bound but beyond the acceleration bound.
   PoseSample glitch = sample_at(1.03);
@@ -272,8 +273,7 @@ INSTANTIATE_TEST_SUITE_P(Filters, EstimatorKinds,
 
 TEST(Estimator, FromMotiveMapsYUpIntoTheProjectFrame) {
   const Eigen::Quaterniond tilt(Eigen::AngleAxisd(10.0 * kDeg, -Eigen::Vector3d::UnitZ()));
-  const PoseSample s =
-      PoseSample::from_motive(MotiveUpAxis::y, 1.5, {0.1, 0.3, -0.2}, tilt, true);
+  const PoseSample s = PoseSample::from_motive(MotiveUpAxis::y, 1.5, {0.1, 0.3, -0.2}, tilt, true);
   EXPECT_EQ(s.time_s, 1.5);
   EXPECT_LT((s.position_m - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(), 1e-15);
   EXPECT_NEAR(angles_from_quaternion(s.orientation).theta, -10.0 * kDeg, 1e-12);

@@ -14,10 +14,11 @@ namespace {
 constexpr double kDeg = 180.0 / std::numbers::pi;
 
 void print(const char* name, const QualityResult& r) {
-  std::printf("%-18s v rms %6.2f mm/s (lag %4.1f ms)  rate rms %5.2f deg/s (lag %4.1f ms)  "
-              "p rms %.3f mm  angle rms %.3f deg\n",
-              name, r.velocity_rms_mps * 1e3, r.velocity_lag_s * 1e3, r.angle_rate_rms_rps * kDeg,
-              r.angle_rate_lag_s * 1e3, r.position_rms_m * 1e3, r.angle_rms_rad * kDeg);
+  std::printf(
+      "%-18s v rms %6.2f mm/s (lag %4.1f ms)  rate rms %5.2f deg/s (lag %4.1f ms)  "
+      "p rms %.3f mm  angle rms %.3f deg\n",
+      name, r.velocity_rms_mps * 1e3, r.velocity_lag_s * 1e3, r.angle_rate_rms_rps * kDeg,
+      r.angle_rate_lag_s * 1e3, r.position_rms_m * 1e3, r.angle_rms_rad * kDeg);
 }
 
 TEST(EstimatorQuality, KalmanBeatsFiniteDifferenceAt100Hz) {

@@ -33,7 +33,8 @@ void check(shimtest::Rig& rig) {
   const hl_shim& s = rig.shim();
   if (s.state > HL_SHIM_LANDED || s.reason > HL_REASON_THRUST_NOT_ZERO) std::abort();
   const auto pwm = rig.pwm();
-  const bool armed = s.state == HL_SHIM_ARMED || s.state == HL_SHIM_FLYING || s.state == HL_SHIM_FAILSAFE;
+  const bool armed =
+      s.state == HL_SHIM_ARMED || s.state == HL_SHIM_FLYING || s.state == HL_SHIM_FAILSAFE;
   const std::uint16_t off = s.cfg.generation ? s.cfg.mixer.pwm_off : HL_SHIM_DEFAULT_PWM_OFF_US;
   for (auto v : pwm) {
     if (!armed && v != off) std::abort();

@@ -152,8 +152,8 @@ class Rig {
         ++wire_bytes_;
         const hl_rx_status st = hl_link_receive_byte(&ground_, buf[i], &f);
         if (st == HL_RX_OK) {
-          down.push_back({now(), f.type, f.seq, Bytes(f.payload, f.payload + f.payload_len),
-                          wire_bytes_});
+          down.push_back(
+              {now(), f.type, f.seq, Bytes(f.payload, f.payload + f.payload_len), wire_bytes_});
           wire_bytes_ = 0;
           if (f.type == HL_MSG_HELLO) on_hello(f);
         } else if (st != HL_RX_NONE) {

@@ -23,7 +23,9 @@ Eigen::Matrix3d rotation(double phi, double theta, double psi) {
       .toRotationMatrix();
 }
 
-Eigen::Vector3d vee(const Eigen::Matrix3d& s) { return {s(2, 1), s(0, 2), s(1, 0)}; }
+Eigen::Vector3d vee(const Eigen::Matrix3d& s) {
+  return {s(2, 1), s(0, 2), s(1, 0)};
+}
 
 // Body rates along eta(t) = eta0 + eta_dot0 t + tau t^2 / 2, from R^T R' by central differences.
 Eigen::Vector3d body_rate_at(const Eigen::Vector3d& eta0, const Eigen::Vector3d& eta_dot0,
@@ -111,8 +113,8 @@ TEST(ShimControl, YawOicRegulatesTheDoubleIntegratorAgainstADisturbance) {
   double psi = 0.5, rate = 0.0;
   const double disturbance = 0.01;  // rad/s^2: the integrator must remove its offset
   for (std::uint32_t ms = 0; ms < 300000; ++ms) {
-    const float tau = hl_yaw_oic_step(&y, p.data(), 50u, static_cast<float>(psi),
-                                      static_cast<float>(rate), ms);
+    const float tau =
+        hl_yaw_oic_step(&y, p.data(), 50u, static_cast<float>(psi), static_cast<float>(rate), ms);
     rate += 0.001 * (tau + disturbance);
     psi += 0.001 * rate;
   }
@@ -151,7 +153,8 @@ TEST(ShimControl, BodyMomentRealisesThePaperAccelerationsExactly) {
 
     const float ed[3] = {static_cast<float>(eta_dot[0]), static_cast<float>(eta_dot[1]),
                          static_cast<float>(eta_dot[2])};
-    const float wf[3] = {static_cast<float>(w[0]), static_cast<float>(w[1]), static_cast<float>(w[2])};
+    const float wf[3] = {static_cast<float>(w[0]), static_cast<float>(w[1]),
+                         static_cast<float>(w[2])};
     const float tf[3] = {static_cast<float>(tau[0]), static_cast<float>(tau[1]),
                          static_cast<float>(tau[2])};
     float m[3];
@@ -169,7 +172,8 @@ TEST(ShimControl, WorldVerticalIsTheThirdRowOfRwb) {
     const double phi = ang(rng), theta = ang(rng), psi = 2.5 * ang(rng);
     const Eigen::Vector3d v(val(rng), val(rng), val(rng));
     const double expect = (rotation(phi, theta, psi) * v)[2];
-    const float vf[3] = {static_cast<float>(v[0]), static_cast<float>(v[1]), static_cast<float>(v[2])};
+    const float vf[3] = {static_cast<float>(v[0]), static_cast<float>(v[1]),
+                         static_cast<float>(v[2])};
     EXPECT_NEAR(hl_world_vertical(static_cast<float>(phi), static_cast<float>(theta), vf), expect,
                 1e-4);
     EXPECT_NEAR(hl_cos_tilt(static_cast<float>(phi), static_cast<float>(theta)),
@@ -178,7 +182,8 @@ TEST(ShimControl, WorldVerticalIsTheThirdRowOfRwb) {
   // at rest the accelerometer reads the reaction to gravity: its world vertical is +g
   const Eigen::Matrix3d r = rotation(0.3, -0.2, 1.0);
   const Eigen::Vector3d f = r.transpose() * Eigen::Vector3d(0, 0, HL_STANDARD_GRAVITY);
-  const float ff[3] = {static_cast<float>(f[0]), static_cast<float>(f[1]), static_cast<float>(f[2])};
+  const float ff[3] = {static_cast<float>(f[0]), static_cast<float>(f[1]),
+                       static_cast<float>(f[2])};
   EXPECT_NEAR(hl_world_vertical(0.3f, -0.2f, ff), HL_STANDARD_GRAVITY, 1e-5);
 }
 

@@ -114,7 +114,8 @@ TEST(ShimFlight, CommandedTorquesReachTheRightMotors) {
     float tau_phi, tau_theta, psi;
     int up[2];
   };
-  const Case cases[] = {{5.0f, 0.0f, 0.0f, {2, 3}}, {0.0f, 5.0f, 0.0f, {0, 3}}, {0.0f, 0.0f, 0.5f, {1, 3}}};
+  const Case cases[] = {
+      {5.0f, 0.0f, 0.0f, {2, 3}}, {0.0f, 5.0f, 0.0f, {0, 3}}, {0.0f, 0.0f, 0.5f, {1, 3}}};
   for (const Case& c : cases) {
     auto p = default_params();
     p[HL_P_ATT_KP_ROLL] = p[HL_P_ATT_KD_ROLL] = p[HL_P_ATT_KP_PITCH] = p[HL_P_ATT_KD_PITCH] = 0.0f;

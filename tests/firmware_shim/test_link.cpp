@@ -179,8 +179,8 @@ TEST(ShimLink, FramesOfAnEarlierSessionAreRefused) {
   const Bytes old_kill = rig.command_frame(0.0f, 0.0f, 0.0f, KILL);  // never delivered
   // a new daemon: new session while flying (the flight state does not change)
   hl_link_init(&rig.ground(), HL_ROLE_GROUND, shimtest::kKey.data(), 0);
-  for (int i = 0; i < 250 && !(rig.ground().in_session &&
-                               rig.shim().link.session_g == rig.ground().session_g);
+  for (int i = 0;
+       i < 250 && !(rig.ground().in_session && rig.shim().link.session_g == rig.ground().session_g);
        ++i)
     rig.tick();
   ASSERT_EQ(rig.shim().link.session_g, rig.ground().session_g);
@@ -311,7 +311,8 @@ TEST(ShimLink, OutputNeverExceedsWhatTheLineCarriesAndDropsAreCounted) {
   for (const auto& f : rig.down) tx.emplace_back(f.t_ms, f.wire_len);
   for (std::size_t i = 0; i < tx.size(); ++i) {
     std::size_t sum = 0;
-    for (std::size_t j = i; j < tx.size() && tx[j].first - tx[i].first < 1000u; ++j) sum += tx[j].second;
+    for (std::size_t j = i; j < tx.size() && tx[j].first - tx[i].first < 1000u; ++j)
+      sum += tx[j].second;
     ASSERT_LE(sum, HL_SHIM_LINE_BYTES_PER_S + HL_SHIM_TX_BURST_BYTES);
   }
 }

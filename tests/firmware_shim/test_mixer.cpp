@@ -63,8 +63,8 @@ TEST(ShimMixer, ThrustCurveInverseIsExact) {
     for (int k = 0; k <= 1000; ++k) {
       const float d = m.d_idle + (1.0f - m.d_idle) * static_cast<float>(k) / 1000.0f;
       const float t = hl_thrust_curve(&m, d);
-      EXPECT_NEAR(hl_thrust_curve_inverse(&m, t), d, 2e-5f) << "curve " << c[0] << "," << c[1]
-                                                             << "," << c[2] << " d=" << d;
+      EXPECT_NEAR(hl_thrust_curve_inverse(&m, t), d, 2e-5f)
+          << "curve " << c[0] << "," << c[1] << "," << c[2] << " d=" << d;
     }
     // outside the range: the ends
     EXPECT_FLOAT_EQ(hl_thrust_curve_inverse(&m, -5.0f), m.d_idle);
@@ -104,8 +104,16 @@ TEST(ShimMixer, UnsaturatedMixReproducesTheWrench) {
 TEST(ShimMixer, PulsesStayWithinIdleAndMaxForAnyInput) {
   const float inf = std::numeric_limits<float>::infinity();
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float specials[] = {0.0f, -0.0f, 1e-30f, -1e30f, 1e30f, inf, -inf, nan,
-                            std::numeric_limits<float>::max(), -std::numeric_limits<float>::max(),
+  const float specials[] = {0.0f,
+                            -0.0f,
+                            1e-30f,
+                            -1e30f,
+                            1e30f,
+                            inf,
+                            -inf,
+                            nan,
+                            std::numeric_limits<float>::max(),
+                            -std::numeric_limits<float>::max(),
                             std::numeric_limits<float>::denorm_min()};
   std::mt19937 rng(12345);
   std::uniform_real_distribution<float> wide(-100.0f, 100.0f);
@@ -125,8 +133,8 @@ TEST(ShimMixer, PulsesStayWithinIdleAndMaxForAnyInput) {
       hl_mixer_mix(&m, u, mo, &r);
       std::uint16_t pulse[4];
       hl_mixer_pulses(&m, &r, pulse);
-      const bool finite = std::isfinite(u) && std::isfinite(mo[0]) && std::isfinite(mo[1]) &&
-                          std::isfinite(mo[2]);
+      const bool finite =
+          std::isfinite(u) && std::isfinite(mo[0]) && std::isfinite(mo[1]) && std::isfinite(mo[2]);
       for (int i = 0; i < 4; ++i) {
         ASSERT_GE(pulse[i], 1100) << u << " " << mo[0] << " " << mo[1] << " " << mo[2];
         ASSERT_LE(pulse[i], 2000) << u << " " << mo[0] << " " << mo[1] << " " << mo[2];

@@ -13,7 +13,8 @@ namespace {
 
 void send_page(Rig& rig, std::uint8_t gen, std::uint8_t page,
                const std::array<float, HL_PARAM_COUNT>& p, std::uint8_t count = HL_PARAM_PAGES) {
-  rig.feed(rig.params_frame(gen, page, &p[static_cast<std::size_t>(page) * HL_PARAMS_PER_PAGE], count));
+  rig.feed(
+      rig.params_frame(gen, page, &p[static_cast<std::size_t>(page) * HL_PARAMS_PER_PAGE], count));
   rig.tick();
   rig.tick();
 }
@@ -61,9 +62,9 @@ TEST(ShimParams, TheSetInForceIsNeverAMixOfTwoGenerations) {
   const auto p1 = default_params();
   ASSERT_TRUE(rig.upload(p1, 1));
   auto p2 = p1;
-  p2[HL_P_ATT_KP_ROLL] = 33.0f;    // page 1
-  p2[HL_P_MASS_KG] = 0.55f;        // page 3
-  p2[HL_P_RADIO_SCALE_ROLL] = 1.0f; // page 5
+  p2[HL_P_ATT_KP_ROLL] = 33.0f;      // page 1
+  p2[HL_P_MASS_KG] = 0.55f;          // page 3
+  p2[HL_P_RADIO_SCALE_ROLL] = 1.0f;  // page 5
   for (std::uint8_t page = 0; page < 5; ++page) {
     send_page(rig, 2, page, p2);
     EXPECT_EQ(rig.shim().cfg.generation, 1);

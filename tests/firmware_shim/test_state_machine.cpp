@@ -97,7 +97,7 @@ TEST(ShimStates, ArmingWaitsForRecoveryTimeOfValidCommands) {
   const std::uint32_t t0 = rig.now();
   ASSERT_EQ(rig.shim().stream_start_ms, t0);
   for (int i = 0; i < 9; ++i) rig.tick();  // t0 + 45
-  rig.command(0.0f, ARM);                   // ARM raised at t0 + 50
+  rig.command(0.0f, ARM);                  // ARM raised at t0 + 50
   rig.tick();
   while (rig.now() - t0 < 95u) {
     EXPECT_EQ(rig.state(), HL_SHIM_DISARMED) << rig.now() - t0;

@@ -18,8 +18,8 @@ namespace hoverlink::testing {
 inline ground::FlightConfig default_flight_config() {
   ground::FlightConfig config;
   config.vehicle = load_vehicle_params(std::string(HOVERLINK_SOURCE_DIR) + "/config/vehicle.json");
-  const auto control = ConfigReader::load_file(std::string(HOVERLINK_SOURCE_DIR) +
-                                               "/config/control.json");
+  const auto control =
+      ConfigReader::load_file(std::string(HOVERLINK_SOURCE_DIR) + "/config/control.json");
   ConfigReader root(control, "");
   auto control_section = root.child("control");
   config.control = control::parse_control_config(control_section);

@@ -38,9 +38,9 @@ TEST(GroundLinkShim, HandshakeParamsAndTelemetry) {
   EXPECT_EQ(health.ground_rx.crc_failures + health.ground_rx.auth_failures +
                 health.ground_rx.replays + health.ground_rx.malformed,
             0U);
-  EXPECT_EQ(health.vehicle_rx.crc_failures + health.vehicle_rx.auth_failures +
-                health.vehicle_rx.replays,
-            0U);
+  EXPECT_EQ(
+      health.vehicle_rx.crc_failures + health.vehicle_rx.auth_failures + health.vehicle_rx.replays,
+      0U);
   EXPECT_EQ(health.vehicle_rx.gaps, 0U);
   EXPECT_DOUBLE_EQ(health.uplink_loss, 0.0);
 }

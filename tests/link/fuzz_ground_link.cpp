@@ -114,7 +114,9 @@ class Harness {
       : now_(t0),
         ground_(config(), [this] { return next_nonce(); }),
         vehicle_(protocol::Role::vehicle, kKey, kBootId) {
-    ground_.on_event = [](const std::string& text) { require(!text.empty(), "an event says what"); };
+    ground_.on_event = [](const std::string& text) {
+      require(!text.empty(), "an event says what");
+    };
     ground_.on_telemetry = [this](const protocol::Telemetry& t, double now_s) {
       require(now_s == now_ && std::isfinite(t.battery_v), "a TELEMETRY hook call");
     };
@@ -266,10 +268,10 @@ class Harness {
         t.reason = in.byte() % 17;
         const std::uint8_t echo = in.byte();
         // Mostly the seq of a COMMAND the ground sent (a round trip), else anything.
-        t.last_command_seq = (echo & 1u) != 0
-                                 ? static_cast<std::uint16_t>(ground_.endpoint().tx_counter() -
-                                                              1u - (echo >> 1))
-                                 : in.u16();
+        t.last_command_seq =
+            (echo & 1u) != 0
+                ? static_cast<std::uint16_t>(ground_.endpoint().tx_counter() - 1u - (echo >> 1))
+                : in.u16();
         t.frames_accepted = in.u16();
         t.crc_failures = in.u16();
         t.auth_failures = in.u16();

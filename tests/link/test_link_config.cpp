@@ -31,12 +31,15 @@ std::string error_path(const nlohmann::json& section) {
 }
 
 TEST(LinkConfig, ReadsAuthSerialAndTimings) {
-  const nlohmann::json section = {
-      {"auth", "required"},
-      {"key_file", key_file()},
-      {"serial", {{"device", "/dev/ttyUSB0"}, {"baud", 57600}}},
-      {"timings", {{"heartbeat_period_s", 0.1}, {"downlink_timeout_s", 2.0},
-                   {"sync_retry_s", 0.5}, {"max_backlog_s", 0.02}, {"params_retry_s", 0.3}}}};
+  const nlohmann::json section = {{"auth", "required"},
+                                  {"key_file", key_file()},
+                                  {"serial", {{"device", "/dev/ttyUSB0"}, {"baud", 57600}}},
+                                  {"timings",
+                                   {{"heartbeat_period_s", 0.1},
+                                    {"downlink_timeout_s", 2.0},
+                                    {"sync_retry_s", 0.5},
+                                    {"max_backlog_s", 0.02},
+                                    {"params_retry_s", 0.3}}}};
   ConfigReader reader(section, "/link");
   const auto config = parse_link_config(reader);
   EXPECT_EQ(config.serial.device, "/dev/ttyUSB0");
@@ -70,12 +73,14 @@ TEST(LinkConfig, ErrorsNameTheKeyPath) {
   EXPECT_EQ(error_path({{"auth", "insecure-no-key"}}), "/link/serial");
   EXPECT_EQ(error_path({{"auth", "insecure-no-key"}, {"serial", serial}, {"baud", 9600}}),
             "/link/baud");  // baud belongs to serial
-  EXPECT_EQ(error_path({{"auth", "insecure-no-key"}, {"serial", serial},
+  EXPECT_EQ(error_path({{"auth", "insecure-no-key"},
+                        {"serial", serial},
                         {"timings", {{"heartbeat_period_s", 3}}}}),
             "/link/timings/heartbeat_period_s");
-  EXPECT_EQ(error_path({{"auth", "insecure-no-key"}, {"serial", serial},
-                        {"timings", {{"heartbeat_s", 0.2}}}}),
-            "/link/timings/heartbeat_s");
+  EXPECT_EQ(
+      error_path(
+          {{"auth", "insecure-no-key"}, {"serial", serial}, {"timings", {{"heartbeat_s", 0.2}}}}),
+      "/link/timings/heartbeat_s");
   EXPECT_EQ(error_path({{"auth", "insecure-no-key"}, {"serial", {{"device", ""}}}}),
             "/link/serial/device");
   EXPECT_EQ(error_path({{"auth", "insecure-no-key"}, {"key_file", key_file()}, {"serial", serial}}),

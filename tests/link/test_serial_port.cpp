@@ -3,8 +3,8 @@
 #include <filesystem>
 #include <memory>
 
-#include <boost/asio/io_context.hpp>
 #include <gtest/gtest.h>
+#include <boost/asio/io_context.hpp>
 
 #include "pty_pair.hpp"
 

@@ -16,7 +16,8 @@ std::vector<std::uint8_t> frame(Version v, int bodies) {
   FrameBuilder b(v);
   for (int i = 1; i <= bodies; ++i) {
     b.add_rigid_body(i, "body" + std::to_string(i));
-    b.set_rigid_body(i, {0.1F * static_cast<float>(i), 1.0F, -0.5F}, {0, 0.38268343F, 0, 0.9238795F}, true);
+    b.set_rigid_body(i, {0.1F * static_cast<float>(i), 1.0F, -0.5F},
+                     {0, 0.38268343F, 0, 0.9238795F}, true);
   }
   std::vector<std::uint8_t> d;
   b.encode_next_frame(std::chrono::seconds(100), d);
@@ -55,10 +56,18 @@ void full_decode(benchmark::State& state, Version v, int bodies) {
   state.SetBytesProcessed(state.iterations() * static_cast<std::int64_t>(d.size()));
 }
 
-void BM_HotPath_v30_1body(benchmark::State& s) { hot_path(s, {3, 0, 0, 0}, 1); }
-void BM_HotPath_v41_20bodies(benchmark::State& s) { hot_path(s, {4, 1, 0, 0}, 20); }
-void BM_FullDecode_v30_1body(benchmark::State& s) { full_decode(s, {3, 0, 0, 0}, 1); }
-void BM_FullDecode_v41_20bodies(benchmark::State& s) { full_decode(s, {4, 1, 0, 0}, 20); }
+void BM_HotPath_v30_1body(benchmark::State& s) {
+  hot_path(s, {3, 0, 0, 0}, 1);
+}
+void BM_HotPath_v41_20bodies(benchmark::State& s) {
+  hot_path(s, {4, 1, 0, 0}, 20);
+}
+void BM_FullDecode_v30_1body(benchmark::State& s) {
+  full_decode(s, {3, 0, 0, 0}, 1);
+}
+void BM_FullDecode_v41_20bodies(benchmark::State& s) {
+  full_decode(s, {4, 1, 0, 0}, 20);
+}
 
 BENCHMARK(BM_HotPath_v30_1body);
 BENCHMARK(BM_HotPath_v41_20bodies);

@@ -24,9 +24,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (std::size_t off = 0; off < rest.size(); off += piece) {
     const auto frame = rest.subspan(off, std::min(piece, rest.size() - off));
     ++index;
-    decoder.frame(index, static_cast<double>(index), frame, frame.size(),
-                  [&](const tool::Datagram& d) { (void)tool::line(dumper.dump(d.payload, d.source)); },
-                  [](const tool::CaptureProblem&) {});
+    decoder.frame(
+        index, static_cast<double>(index), frame, frame.size(),
+        [&](const tool::Datagram& d) { (void)tool::line(dumper.dump(d.payload, d.source)); },
+        [](const tool::CaptureProblem&) {});
   }
   decoder.finish([](const tool::CaptureProblem&) {});
   return 0;

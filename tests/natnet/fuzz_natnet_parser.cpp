@@ -15,8 +15,9 @@ namespace {
 
 using namespace hoverlink::natnet;
 
-constexpr Version kVersions[] = {{2, 5, 0, 0}, {2, 6, 0, 0}, {2, 7, 0, 0}, {2, 9, 0, 0}, {2, 11, 0, 0},
-                                 {3, 0, 0, 0}, {3, 1, 0, 0}, {4, 0, 0, 0}, {4, 1, 0, 0}, {4, 2, 0, 0}};
+constexpr Version kVersions[] = {{2, 5, 0, 0},  {2, 6, 0, 0}, {2, 7, 0, 0}, {2, 9, 0, 0},
+                                 {2, 11, 0, 0}, {3, 0, 0, 0}, {3, 1, 0, 0}, {4, 0, 0, 0},
+                                 {4, 1, 0, 0},  {4, 2, 0, 0}};
 
 void check(bool ok) {
   if (!ok) {

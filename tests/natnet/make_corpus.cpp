@@ -37,16 +37,40 @@ void write(const std::filesystem::path& dir, const std::string& name, std::uint8
 // SERVERINFO and a frame in two fragments (control bytes: link type index, frame count).
 void write_capture_seeds(const std::filesystem::path& dir) {
   std::filesystem::create_directories(dir);
-  auto ip_udp = [](const std::vector<std::uint8_t>& payload, std::size_t off, std::size_t n, bool more) {
-    std::vector<std::uint8_t> udp = {0x05, 0xE6, 0x05, 0xE7, static_cast<std::uint8_t>((payload.size() + 8) >> 8),
-                                     static_cast<std::uint8_t>(payload.size() + 8), 0, 0};
+  auto ip_udp = [](const std::vector<std::uint8_t>& payload, std::size_t off, std::size_t n,
+                   bool more) {
+    std::vector<std::uint8_t> udp = {0x05,
+                                     0xE6,
+                                     0x05,
+                                     0xE7,
+                                     static_cast<std::uint8_t>((payload.size() + 8) >> 8),
+                                     static_cast<std::uint8_t>(payload.size() + 8),
+                                     0,
+                                     0};
     udp.insert(udp.end(), payload.begin(), payload.end());
     n = std::min(n, udp.size() - off);
     const std::size_t total = 20 + n;
     const std::uint16_t frag = static_cast<std::uint16_t>((more ? 0x2000 : 0) | (off / 8));
-    std::vector<std::uint8_t> ip = {0x45, 0, static_cast<std::uint8_t>(total >> 8), static_cast<std::uint8_t>(total),
-                                    0, 9, static_cast<std::uint8_t>(frag >> 8), static_cast<std::uint8_t>(frag),
-                                    64, 17, 0, 0, 192, 168, 1, 10, 239, 255, 42, 99};
+    std::vector<std::uint8_t> ip = {0x45,
+                                    0,
+                                    static_cast<std::uint8_t>(total >> 8),
+                                    static_cast<std::uint8_t>(total),
+                                    0,
+                                    9,
+                                    static_cast<std::uint8_t>(frag >> 8),
+                                    static_cast<std::uint8_t>(frag),
+                                    64,
+                                    17,
+                                    0,
+                                    0,
+                                    192,
+                                    168,
+                                    1,
+                                    10,
+                                    239,
+                                    255,
+                                    42,
+                                    99};
     ip.insert(ip.end(), udp.begin() + static_cast<std::ptrdiff_t>(off),
               udp.begin() + static_cast<std::ptrdiff_t>(off + n));
     return ip;
@@ -59,7 +83,8 @@ void write_capture_seeds(const std::filesystem::path& dir) {
     std::fwrite(bytes.data(), 1, bytes.size(), f);
     std::fclose(f);
   };
-  std::vector<std::uint8_t> eth = {1, 0, 1, 0, 0x5e, 0x7f, 0x2a, 0x63, 2, 0, 0, 0, 0, 1, 0x08, 0x00};
+  std::vector<std::uint8_t> eth = {1, 0, 1, 0, 0x5e, 0x7f, 0x2a, 0x63,
+                                   2, 0, 0, 0, 0,    1,    0x08, 0x00};
   const auto p = ip_udp(info, 0, 65535, false);
   eth.insert(eth.end(), p.begin(), p.end());
   save("ethernet-server-info", eth);
@@ -83,12 +108,14 @@ int main(int argc, char** argv) {
   }
   const std::filesystem::path dir(argv[1]);
   std::filesystem::create_directories(dir);
-  const std::pair<const char*, std::uint8_t> fixtures[] = {{"1.5.0", 0}, {"1.7.2", 2}, {"1.9.0", 3}};
+  const std::pair<const char*, std::uint8_t> fixtures[] = {
+      {"1.5.0", 0}, {"1.7.2", 2}, {"1.9.0", 3}};
   for (const auto& [motive, index] : fixtures) {
     for (const char* n : {"000", "001"}) {
       const std::string file = std::string("frame-motive-") + motive + "-" + n + ".bin";
       write(dir, "fixture-" + std::string(motive) + "-" + n, index,
-            test::read_file(std::filesystem::path(HOVERLINK_SOURCE_DIR) / "tests/fixtures/natnet-v2" / file));
+            test::read_file(std::filesystem::path(HOVERLINK_SOURCE_DIR) /
+                            "tests/fixtures/natnet-v2" / file));
     }
   }
   for (std::uint8_t i = 0; i < std::size(kVersions); ++i) {

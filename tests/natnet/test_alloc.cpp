@@ -26,8 +26,12 @@ void* operator new(std::size_t n) {
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 #endif
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
@@ -36,8 +40,8 @@ namespace hoverlink::natnet {
 namespace {
 
 TEST(NatNetHotPath, ScanAndVisitDoNotAllocate) {
-  for (const Version v : {Version{2, 5, 0, 0}, Version{2, 9, 0, 0}, Version{3, 0, 0, 0}, Version{4, 1, 0, 0},
-                          Version{4, 2, 0, 0}}) {
+  for (const Version v : {Version{2, 5, 0, 0}, Version{2, 9, 0, 0}, Version{3, 0, 0, 0},
+                          Version{4, 1, 0, 0}, Version{4, 2, 0, 0}}) {
     FrameBuilder b(v);
     for (int i = 1; i <= 20; ++i) {
       b.add_rigid_body(i, "body" + std::to_string(i));

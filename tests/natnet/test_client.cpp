@@ -5,10 +5,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <boost/asio/io_context.hpp>
-#include <boost/asio/ip/udp.hpp>
 #include <spdlog/sinks/null_sink.h>
 #include <spdlog/spdlog.h>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/udp.hpp>
 
 #include "natnet/client.hpp"
 #include "natnet/emulator.hpp"
@@ -71,7 +71,8 @@ class Loopback : public ::testing::Test {
     config.silence_timeout = silence;
     config.keepalive_interval = 50ms;
     config.reconnect_backoff_max = 400ms;
-    client = std::make_unique<Client>(io, config, [this](const RigidBodySample& s) { on_sample(s); }, quiet());
+    client = std::make_unique<Client>(
+        io, config, [this](const RigidBodySample& s) { on_sample(s); }, quiet());
     client->start();
   }
 
@@ -123,12 +124,16 @@ TEST_F(Loopback, MulticastHandshakeDeliversNamedSamplesWithExposureTime) {
 // the client's mapped mid-exposure must come after it by no more than the loopback transit.
 TEST_F(Loopback, MappedExposureTimeMatchesTheServerClock) {
   start(true, {3, 0, 0, 0});
-  std::vector<std::pair<std::chrono::steady_clock::time_point, std::chrono::steady_clock::time_point>> pairs;
-  client->set_frame_handler([&](std::span<const std::uint8_t>, const FrameInfo& info, std::chrono::steady_clock::time_point rx) {
+  std::vector<
+      std::pair<std::chrono::steady_clock::time_point, std::chrono::steady_clock::time_point>>
+      pairs;
+  client->set_frame_handler([&](std::span<const std::uint8_t>, const FrameInfo& info,
+                                std::chrono::steady_clock::time_point rx) {
     const auto exposure = std::chrono::steady_clock::time_point(
-        std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-            ticks_to_duration(info.suffix.camera_mid_exposure, emulator->config().clock_frequency_hz)));
-    const ExposureTime t = map_exposure_time(info.suffix, info.version, emulator->config().clock_frequency_hz, rx);
+        std::chrono::duration_cast<std::chrono::steady_clock::duration>(ticks_to_duration(
+            info.suffix.camera_mid_exposure, emulator->config().clock_frequency_hz)));
+    const ExposureTime t =
+        map_exposure_time(info.suffix, info.version, emulator->config().clock_frequency_hz, rx);
     pairs.emplace_back(exposure, t.mid_exposure);
   });
   ASSERT_TRUE(run_until([&] { return pairs.size() >= 20; }));
@@ -138,10 +143,10 @@ TEST_F(Loopback, MappedExposureTimeMatchesTheServerClock) {
   }
 }
 
-
 TEST_F(Loopback, EveryVersionStreamsOverMulticast) {
-  for (const Version v : {Version{2, 5, 0, 0}, Version{2, 6, 0, 0}, Version{2, 9, 0, 0}, Version{3, 0, 0, 0},
-                          Version{3, 1, 0, 0}, Version{4, 0, 0, 0}, Version{4, 1, 0, 0}, Version{4, 2, 0, 0}}) {
+  for (const Version v :
+       {Version{2, 5, 0, 0}, Version{2, 6, 0, 0}, Version{2, 9, 0, 0}, Version{3, 0, 0, 0},
+        Version{3, 1, 0, 0}, Version{4, 0, 0, 0}, Version{4, 1, 0, 0}, Version{4, 2, 0, 0}}) {
     SCOPED_TRACE(v.to_string());
     samples.clear();
     names.clear();
@@ -157,15 +162,18 @@ TEST_F(Loopback, EveryVersionStreamsOverMulticast) {
       EXPECT_EQ(s.tracking_valid, s.id == 1);
     }
     EXPECT_TRUE(saw_valid && saw_lost);
-    EXPECT_EQ(samples.back().latency_source, v.at_least(3, 0) ? LatencySource::high_res_ticks : LatencySource::latency_field);
+    EXPECT_EQ(samples.back().latency_source,
+              v.at_least(3, 0) ? LatencySource::high_res_ticks : LatencySource::latency_field);
   }
 }
 
 TEST_F(Loopback, UnicastWithKeepAlives) {
   config.rigid_body_id = 1;
   start(false, {4, 1, 0, 0});
-  ASSERT_TRUE(run_until([&] { return samples.size() >= 20 && emulator->counters().keepalives >= 3; }))
-      << samples.size() << " samples, " << emulator->counters().keepalives << " keep-alives";
+  ASSERT_TRUE(run_until([&] {
+    return samples.size() >= 20 && emulator->counters().keepalives >= 3;
+  })) << samples.size()
+      << " samples, " << emulator->counters().keepalives << " keep-alives";
   EXPECT_EQ(client->state(), Client::State::streaming);
   EXPECT_EQ(emulator->unicast_clients(), 1U);
   EXPECT_GE(client->counters().keepalives_sent, 3U);
@@ -175,7 +183,8 @@ TEST_F(Loopback, UnicastWithKeepAlives) {
 
 TEST_F(Loopback, ModelsChangedMakesTheClientAskAgain) {
   start(true, {4, 1, 0, 0});
-  ASSERT_TRUE(run_until([&] { return client->state() == Client::State::streaming && samples.size() > 5; }));
+  ASSERT_TRUE(
+      run_until([&] { return client->state() == Client::State::streaming && samples.size() > 5; }));
   const auto before = emulator->counters().model_def_requests;
   emulator->add_rigid_body(7, "newcomer");
   emulator->set_rigid_body(7, {0, 0, 0}, {0, 0, 0, 1}, true);
@@ -227,7 +236,8 @@ TEST_F(Loopback, ServerThatIsDownAtFirstIsReachedWithBackoff) {
   config.data_port = ec.data_port;
   config.handshake_timeout = 50ms;
   config.reconnect_backoff_max = 200ms;
-  client = std::make_unique<Client>(io, config, [this](const RigidBodySample& s) { on_sample(s); }, quiet());
+  client = std::make_unique<Client>(
+      io, config, [this](const RigidBodySample& s) { on_sample(s); }, quiet());
   client->start();
   ASSERT_TRUE(run_until([&] { return client->counters().connect_requests >= 3; }));
   EXPECT_EQ(client->state(), Client::State::connecting);
@@ -246,7 +256,8 @@ TEST_F(Loopback, RestartedServerGapsAndReorderingAreCounted) {
     const auto frames = client->counters().frames + client->counters().frames_reordered;
     emulator->scene().set_next_frame_number(n);
     emulator->publish_frame();
-    return run_until([&] { return client->counters().frames + client->counters().frames_reordered > frames; });
+    return run_until(
+        [&] { return client->counters().frames + client->counters().frames_reordered > frames; });
   };
   ASSERT_TRUE(publish(5000));
   ASSERT_TRUE(publish(5001));
@@ -306,9 +317,9 @@ TEST_F(Loopback, EmulatorAnswersEchoAndUnknownRequests) {
   std::vector<std::uint8_t> buf(2048);
   udp::endpoint from;
   std::size_t got = 0;
-  s.async_receive_from(asio::buffer(buf), from, [&](const boost::system::error_code& ec, std::size_t n) {
-    got = ec ? 0 : n;
-  });
+  s.async_receive_from(
+      asio::buffer(buf), from,
+      [&](const boost::system::error_code& ec, std::size_t n) { got = ec ? 0 : n; });
   ASSERT_TRUE(run_until([&] { return got > 0; }));
   ASSERT_EQ(got, 4U + 16U);
   EXPECT_EQ(buf[0], static_cast<std::uint8_t>(MessageId::echo_response));
@@ -316,9 +327,9 @@ TEST_F(Loopback, EmulatorAnswersEchoAndUnknownRequests) {
   encode_message(static_cast<MessageId>(77), {}, req);
   s.send_to(asio::buffer(req), server);
   got = 0;
-  s.async_receive_from(asio::buffer(buf), from, [&](const boost::system::error_code& ec, std::size_t n) {
-    got = ec ? 0 : n;
-  });
+  s.async_receive_from(
+      asio::buffer(buf), from,
+      [&](const boost::system::error_code& ec, std::size_t n) { got = ec ? 0 : n; });
   ASSERT_TRUE(run_until([&] { return got > 0; }));
   EXPECT_EQ(buf[0], static_cast<std::uint8_t>(MessageId::unrecognized_request));
   EXPECT_EQ(emulator->counters().echoes, 1U);

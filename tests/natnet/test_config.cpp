@@ -32,7 +32,8 @@ TEST(NatNetConfig, DefaultsAndAFullSection) {
   EXPECT_EQ(d.data_port, 1511);
   EXPECT_TRUE(d.strict);
   EXPECT_FALSE(d.natnet_version);
-  const ClientConfig c = parse(R"({"server": "192.168.1.10", "interface": "eth0", "transport": "unicast",
+  const ClientConfig c =
+      parse(R"({"server": "192.168.1.10", "interface": "eth0", "transport": "unicast",
       "multicast_group": "239.255.42.98", "command_port": 1610, "data_port": 1611, "rigid_body": "quad",
       "handshake_timeout_s": 2, "silence_timeout_s": 0.25, "keepalive_interval_s": 1.5,
       "reconnect_backoff_max_s": 10, "strict": false, "natnet_version": "3.0"})");
@@ -53,17 +54,23 @@ TEST(NatNetConfig, DefaultsAndAFullSection) {
 }
 
 TEST(NatNetConfig, BadValuesNameTheKey) {
-  EXPECT_EQ(error_of(R"({"sever": "1.2.3.4"})").rfind("config error at /mocap/sever: unknown key", 0), 0U);
+  EXPECT_EQ(
+      error_of(R"({"sever": "1.2.3.4"})").rfind("config error at /mocap/sever: unknown key", 0),
+      0U);
   EXPECT_EQ(error_of(R"({"server": "motive.local"})"),
             "config error at /mocap/server: \"motive.local\" is not an IPv4 address");
-  EXPECT_EQ(error_of(R"({"multicast_group": "10.0.0.1"})"),
-            "config error at /mocap/multicast_group: \"10.0.0.1\" is not an IPv4 multicast address");
+  EXPECT_EQ(
+      error_of(R"({"multicast_group": "10.0.0.1"})"),
+      "config error at /mocap/multicast_group: \"10.0.0.1\" is not an IPv4 multicast address");
   EXPECT_EQ(error_of(R"({"transport": "tcp"})"),
-            "config error at /mocap/transport: \"tcp\" is not allowed; allowed: \"multicast\", \"unicast\"");
+            "config error at /mocap/transport: \"tcp\" is not allowed; allowed: \"multicast\", "
+            "\"unicast\"");
   EXPECT_EQ(error_of(R"({"data_port": 0})"),
             "config error at /mocap/data_port: 0 is out of range; allowed: 1 to 65535");
-  EXPECT_NE(error_of(R"({"natnet_version": "5.0"})").find("not a supported NatNet version"), std::string::npos);
-  EXPECT_NE(error_of(R"({"rigid_body": "quad", "rigid_body_id": 1})").find("not both"), std::string::npos);
+  EXPECT_NE(error_of(R"({"natnet_version": "5.0"})").find("not a supported NatNet version"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"rigid_body": "quad", "rigid_body_id": 1})").find("not both"),
+            std::string::npos);
   EXPECT_NE(error_of(R"({"silence_timeout_s": 0})").find("out of range"), std::string::npos);
 }
 
@@ -75,7 +82,9 @@ TEST(NatNetInterface, ResolvesAddressesAndNames) {
     resolve_interface("nosuch0");
     FAIL() << "no error";
   } catch (const std::runtime_error& e) {
-    EXPECT_STREQ(e.what(), "interface \"nosuch0\" does not exist (give its name, e.g. eth0, or an IPv4 address)");
+    EXPECT_STREQ(
+        e.what(),
+        "interface \"nosuch0\" does not exist (give its name, e.g. eth0, or an IPv4 address)");
   }
 }
 

@@ -144,7 +144,8 @@ TEST(NatNetFixtures, FirstMarkerPositionsMatchTheReadme) {
   EXPECT_NEAR(b.y, 0.01513, 1e-5);
   EXPECT_NEAR(b.z, 0.15054, 1e-5);
   // The 1.9 labeled markers carry flags: point-cloud solved and has-model.
-  EXPECT_EQ(f19->labeled_markers[0].params, marker_flags::point_cloud_solved | marker_flags::has_model);
+  EXPECT_EQ(f19->labeled_markers[0].params,
+            marker_flags::point_cloud_solved | marker_flags::has_model);
 }
 
 TEST(NatNetFixtures, TheWrongVersionIsRejectedNotMisread) {
@@ -167,7 +168,8 @@ TEST(NatNetMalformed, TruncatedAtEveryByteOffsetIsRejected) {
     for (const char* n : {"000.bin", "001.bin", "002.bin"}) {
       const auto full = fixture(fc.prefix + n);
       for (std::size_t len = 0; len < full.size(); ++len) {
-        std::vector<std::uint8_t> cut(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(len));
+        std::vector<std::uint8_t> cut(full.begin(),
+                                      full.begin() + static_cast<std::ptrdiff_t>(len));
         const bool info = std::string(n) == "000.bin";
         auto decode = [&](const std::vector<std::uint8_t>& d) -> std::optional<ParseError> {
           if (info) {
@@ -248,7 +250,8 @@ TEST(NatNetMalformed, ErrorsNameTheFieldAndTheByteOffset) {
     EXPECT_STREQ(e.error().field, "rigid_body.mean_error");
     EXPECT_EQ(e.error().index, 0);
     EXPECT_EQ(e.error().offset, 96U);
-    EXPECT_EQ(e.error().message(), "truncated at rigid_body.mean_error[0], byte offset 96 (needs 4 bytes)");
+    EXPECT_EQ(e.error().message(),
+              "truncated at rigid_body.mean_error[0], byte offset 96 (needs 4 bytes)");
   }
   // 3.0 rigid bodies are 38 bytes each: a count that needs more bytes than are left is
   // rejected at the count, before any body is read.
@@ -411,9 +414,9 @@ TEST(NatNetModelDef, DatasetSizeMustAgreeIn41) {
 // builds check the "never reads outside" part).
 TEST(NatNetMalformed, GarbageNeverCrashes) {
   std::mt19937 rng(12345);
-  const std::vector<Version> versions = {{2, 5, 0, 0}, {2, 7, 0, 0}, {2, 9, 0, 0}, {2, 11, 0, 0},
-                                         {3, 0, 0, 0}, {3, 1, 0, 0}, {4, 0, 0, 0}, {4, 1, 0, 0},
-                                         {4, 2, 0, 0}};
+  const std::vector<Version> versions = {{2, 5, 0, 0},  {2, 7, 0, 0}, {2, 9, 0, 0},
+                                         {2, 11, 0, 0}, {3, 0, 0, 0}, {3, 1, 0, 0},
+                                         {4, 0, 0, 0},  {4, 1, 0, 0}, {4, 2, 0, 0}};
   std::vector<std::vector<std::uint8_t>> seeds;
   for (const auto& fc : cases()) {
     seeds.push_back(fixture(fc.prefix + "001.bin"));

@@ -29,9 +29,9 @@ constexpr std::uint32_t kGroup = 0xEFFF2A63;   // 239.255.42.99
 
 // IPv4 packets carrying one UDP datagram, split into fragments of at most `mtu_payload`
 // bytes of IP payload (a multiple of 8) when given.
-std::vector<Bytes> ip_udp(std::uint32_t src, std::uint32_t dst, std::uint16_t sport, std::uint16_t dport,
-                          const Bytes& payload, std::uint16_t id, std::size_t mtu_payload = 0,
-                          std::uint8_t protocol = 17) {
+std::vector<Bytes> ip_udp(std::uint32_t src, std::uint32_t dst, std::uint16_t sport,
+                          std::uint16_t dport, const Bytes& payload, std::uint16_t id,
+                          std::size_t mtu_payload = 0, std::uint8_t protocol = 17) {
   Bytes udp;
   be16(udp, sport);
   be16(udp, dport);
@@ -54,7 +54,8 @@ std::vector<Bytes> ip_udp(std::uint32_t src, std::uint32_t dst, std::uint16_t sp
       be16(ip, static_cast<std::uint16_t>(a >> 16));
       be16(ip, static_cast<std::uint16_t>(a));
     }
-    ip.insert(ip.end(), udp.begin() + static_cast<std::ptrdiff_t>(off), udp.begin() + static_cast<std::ptrdiff_t>(off + n));
+    ip.insert(ip.end(), udp.begin() + static_cast<std::ptrdiff_t>(off),
+              udp.begin() + static_cast<std::ptrdiff_t>(off + n));
     packets.push_back(ip);
   }
   return packets;
@@ -108,9 +109,10 @@ Capture scenario(int dlt) {
   const Bytes f2 = test::fixture("frame-motive-1.9.0-002.bin");
   c.add(link(dlt, ip_udp(kServer, kClient, 1510, 50000, info, 1)[0]));
   c.add(link(dlt, ip_udp(kServer, kGroup, 50001, 1511, f1, 2)[0]));
-  c.add(link(dlt, ip_udp(kServer, kClient, 53, 40000, Bytes{1, 2, 3}, 3)[0]));  // other port: ignored
+  c.add(
+      link(dlt, ip_udp(kServer, kClient, 53, 40000, Bytes{1, 2, 3}, 3)[0]));  // other port: ignored
   c.add(link(dlt, ip_udp(kServer, kClient, 1510, 1511, Bytes(20, 0), 4, 0, 6)[0]));  // TCP: ignored
-  for (auto& frag : ip_udp(kServer, kGroup, 50001, 1511, f2, 5, 128)) {  // 3 fragments
+  for (auto& frag : ip_udp(kServer, kGroup, 50001, 1511, f2, 5, 128)) {              // 3 fragments
     c.add(link(dlt, frag));
   }
   if (dlt != DLT_RAW) {
@@ -128,7 +130,8 @@ Capture scenario(int dlt) {
 }
 
 std::filesystem::path write_pcap(int dlt, const Capture& c, const std::string& name) {
-  const auto path = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".pcap");
+  const auto path =
+      std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".pcap");
   std::unique_ptr<pcap_t, decltype(&pcap_close)> dead(pcap_open_dead(dlt, 65535), &pcap_close);
   pcap_dumper_t* dumper = pcap_dump_open(dead.get(), path.c_str());
   EXPECT_NE(dumper, nullptr) << pcap_geterr(dead.get());
@@ -137,7 +140,8 @@ std::filesystem::path write_pcap(int dlt, const Capture& c, const std::string& n
     h.ts.tv_sec = 1700000000 + static_cast<long>(i);
     h.ts.tv_usec = 250000;
     h.caplen = static_cast<bpf_u_int32>(c.frames[i].size());
-    h.len = static_cast<bpf_u_int32>(c.original_lengths[i] != 0 ? c.original_lengths[i] : c.frames[i].size());
+    h.len = static_cast<bpf_u_int32>(c.original_lengths[i] != 0 ? c.original_lengths[i]
+                                                                : c.frames[i].size());
     pcap_dump(reinterpret_cast<u_char*>(dumper), &h, c.frames[i].data());
   }
   pcap_dump_close(dumper);
@@ -185,7 +189,8 @@ std::filesystem::path write_pcapng(int dlt, const Capture& c, const std::string&
     out.resize(out.size() + padded - f.size());
     u32(len);
   }
-  const auto path = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".pcapng");
+  const auto path = std::filesystem::temp_directory_path() /
+                    (name + "-" + std::to_string(::getpid()) + ".pcapng");
   std::FILE* file = std::fopen(path.c_str(), "wb");
   EXPECT_NE(file, nullptr);
   std::fwrite(out.data(), 1, out.size(), file);
@@ -234,7 +239,8 @@ void expect_scenario(const Replay& r, int dlt) {
   if (dlt != DLT_RAW) {
     expected.push_back("not_ipv4");
   }
-  expected.insert(expected.end(), {"fragment", "truncated"});  // overlapping fragments; cut by snap length
+  expected.insert(expected.end(),
+                  {"fragment", "truncated"});  // overlapping fragments; cut by snap length
   EXPECT_EQ(kinds, expected);
 }
 
@@ -255,18 +261,23 @@ TEST_P(EveryLinkType, PcapngReplaysTheRealPackets) {
 }
 
 INSTANTIATE_TEST_SUITE_P(NatNet, EveryLinkType,
-                         ::testing::Values(DLT_EN10MB, DLT_LINUX_SLL, DLT_LINUX_SLL2, DLT_RAW, DLT_NULL),
-                         [](const ::testing::TestParamInfo<int>& p) { return "dlt" + std::to_string(p.param); });
+                         ::testing::Values(DLT_EN10MB, DLT_LINUX_SLL, DLT_LINUX_SLL2, DLT_RAW,
+                                           DLT_NULL),
+                         [](const ::testing::TestParamInfo<int>& p) {
+                           return "dlt" + std::to_string(p.param);
+                         });
 
 TEST(NatNetPcap, UnsupportedLinkTypeAndMissingFileAreClearErrors) {
   Capture c;
   c.add(Bytes(40, 0));
   const auto path = write_pcap(DLT_IEEE802_11, c, "natnet-wifi");
   std::string error;
-  EXPECT_FALSE(read_capture(path.string(), {}, [](const Datagram&) {}, [](const CaptureProblem&) {}, error));
+  EXPECT_FALSE(read_capture(
+      path.string(), {}, [](const Datagram&) {}, [](const CaptureProblem&) {}, error));
   EXPECT_NE(error.find("is not supported"), std::string::npos) << error;
   std::filesystem::remove(path);
-  EXPECT_FALSE(read_capture("/nonexistent.pcap", {}, [](const Datagram&) {}, [](const CaptureProblem&) {}, error));
+  EXPECT_FALSE(read_capture(
+      "/nonexistent.pcap", {}, [](const Datagram&) {}, [](const CaptureProblem&) {}, error));
   EXPECT_FALSE(error.empty());
 }
 
@@ -281,15 +292,18 @@ TEST(NatNetPcap, ReassemblerHandlesOrderAndRejectsNonsense) {
   ASSERT_TRUE(x.complete);
   EXPECT_EQ(x.payload.size(), 21U);
   EXPECT_EQ(x.payload[20], 2);
-  EXPECT_FALSE(r.add(1, 2, 10, 17, 0, true, Bytes(7, 0), 0).problem.empty());  // not a multiple of 8
-  EXPECT_FALSE(r.add(1, 2, 11, 17, 65528, false, Bytes(16, 0), 0).problem.empty());  // beyond 64 KiB
+  EXPECT_FALSE(
+      r.add(1, 2, 10, 17, 0, true, Bytes(7, 0), 0).problem.empty());  // not a multiple of 8
+  EXPECT_FALSE(
+      r.add(1, 2, 11, 17, 65528, false, Bytes(16, 0), 0).problem.empty());  // beyond 64 KiB
   EXPECT_TRUE(r.add(1, 2, 12, 17, 0, true, Bytes(8, 0), 0).problem.empty());
   EXPECT_EQ(r.expire(40.0).size(), 1U);  // never completed
 }
 
 // The command-line tool on a capture and on nonsense: JSON lines, a clear exit status.
 TEST(NatNetCli, DumpsACaptureAndNeverCrashes) {
-  const auto tool = std::filesystem::path(HOVERLINK_BINARY_DIR) / "daemon" / "natnet" / "hoverlink-natnet";
+  const auto tool =
+      std::filesystem::path(HOVERLINK_BINARY_DIR) / "daemon" / "natnet" / "hoverlink-natnet";
   ASSERT_TRUE(std::filesystem::exists(tool)) << tool;
   const auto path = write_pcap(DLT_EN10MB, scenario(DLT_EN10MB), "natnet-cli");
   auto run = [&](const std::string& args, int& status) {
@@ -307,7 +321,8 @@ TEST(NatNetCli, DumpsACaptureAndNeverCrashes) {
   const std::string out = run("dump --pcap " + path.string(), status);
   std::vector<json> lines;
   std::size_t start = 0;
-  for (std::size_t nl = out.find('\n'); nl != std::string::npos; start = nl + 1, nl = out.find('\n', start)) {
+  for (std::size_t nl = out.find('\n'); nl != std::string::npos;
+       start = nl + 1, nl = out.find('\n', start)) {
     lines.push_back(json::parse(out.substr(start, nl - start)));
   }
   ASSERT_EQ(lines.size(), 6U) << out;  // 3 packets and 3 problems
@@ -316,7 +331,8 @@ TEST(NatNetCli, DumpsACaptureAndNeverCrashes) {
   EXPECT_NE(WEXITSTATUS(status), 0);  // problems were reported
   std::filesystem::remove(path);
   // A file of garbage as a datagram, with and without a version.
-  const auto junk = std::filesystem::temp_directory_path() / ("natnet-junk-" + std::to_string(::getpid()));
+  const auto junk =
+      std::filesystem::temp_directory_path() / ("natnet-junk-" + std::to_string(::getpid()));
   {
     std::FILE* f = std::fopen(junk.c_str(), "wb");
     const std::uint8_t bytes[] = {7, 0, 4, 0, 0xFF, 0xFF, 0xFF, 0xFF};
@@ -332,8 +348,8 @@ TEST(NatNetCli, DumpsACaptureAndNeverCrashes) {
   std::filesystem::remove(junk);
   // The real datagram files, each decoded in order with no error: exit 0.
   const std::string dir = std::string(HOVERLINK_FIXTURES_DIR) + "/natnet-v2/";
-  const std::string ok = run("dump " + dir + "frame-motive-1.5.0-000.bin " + dir + "frame-motive-1.5.0-001.bin " + dir +
-                                 "frame-motive-1.5.0-002.bin",
+  const std::string ok = run("dump " + dir + "frame-motive-1.5.0-000.bin " + dir +
+                                 "frame-motive-1.5.0-001.bin " + dir + "frame-motive-1.5.0-002.bin",
                              status);
   EXPECT_EQ(WEXITSTATUS(status), 0) << ok;
 }

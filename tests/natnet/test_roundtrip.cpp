@@ -12,10 +12,10 @@ namespace hoverlink::natnet {
 namespace {
 
 const std::vector<Version>& all_versions() {
-  static const std::vector<Version> v = {
-      {2, 5, 0, 0}, {2, 6, 0, 0}, {2, 7, 0, 0}, {2, 8, 0, 0}, {2, 9, 0, 0}, {2, 10, 0, 0},
-      {2, 11, 0, 0}, {3, 0, 0, 0}, {3, 1, 0, 0}, {4, 0, 0, 0}, {4, 1, 0, 0}, {4, 2, 0, 0},
-      {4, 3, 0, 0}};
+  static const std::vector<Version> v = {{2, 5, 0, 0}, {2, 6, 0, 0},  {2, 7, 0, 0},  {2, 8, 0, 0},
+                                         {2, 9, 0, 0}, {2, 10, 0, 0}, {2, 11, 0, 0}, {3, 0, 0, 0},
+                                         {3, 1, 0, 0}, {4, 0, 0, 0},  {4, 1, 0, 0},  {4, 2, 0, 0},
+                                         {4, 3, 0, 0}};
   return v;
 }
 
@@ -106,11 +106,13 @@ TEST_P(EveryVersion, FrameBuilderFramesDecode) {
   ASSERT_TRUE(f);
   EXPECT_EQ(f->frame_number, 2);
   EXPECT_FALSE(f->suffix.models_changed());
-  auto def = decode_model_def([&] {
-    std::vector<std::uint8_t> m;
-    EXPECT_EQ(encode_model_def(b.model_def(), v, m), EncodeStatus::ok);
-    return m;
-  }(), v);
+  auto def = decode_model_def(
+      [&] {
+        std::vector<std::uint8_t> m;
+        EXPECT_EQ(encode_model_def(b.model_def(), v, m), EncodeStatus::ok);
+        return m;
+      }(),
+      v);
   ASSERT_TRUE(def) << def.error().message();
   ASSERT_NE(def->rigid_body(2), nullptr);
   EXPECT_EQ(def->rigid_body(2)->name, "payload");
@@ -119,7 +121,8 @@ TEST_P(EveryVersion, FrameBuilderFramesDecode) {
 
 INSTANTIATE_TEST_SUITE_P(NatNet, EveryVersion, ::testing::ValuesIn(all_versions()),
                          [](const ::testing::TestParamInfo<Version>& p) {
-                           return "v" + std::to_string(p.param.major) + "_" + std::to_string(p.param.minor);
+                           return "v" + std::to_string(p.param.major) + "_" +
+                                  std::to_string(p.param.minor);
                          });
 
 // Decoding a real packet and encoding it again gives the packet back, byte for byte: the
@@ -140,8 +143,8 @@ TEST(NatNetByteExact, RealFramesReEncodeToTheSameBytes) {
 }
 
 TEST(NatNetByteExact, RealServerInfoReEncodesToTheSameFields) {
-  for (const char* name : {"frame-motive-1.5.0-000.bin", "frame-motive-1.7.2-000.bin",
-                           "frame-motive-1.9.0-000.bin"}) {
+  for (const char* name :
+       {"frame-motive-1.5.0-000.bin", "frame-motive-1.7.2-000.bin", "frame-motive-1.9.0-000.bin"}) {
     const auto d = test::fixture(name);
     auto s = decode_server_info(d);
     ASSERT_TRUE(s);
@@ -150,7 +153,8 @@ TEST(NatNetByteExact, RealServerInfoReEncodesToTheSameFields) {
     ASSERT_EQ(out.size(), d.size());
     // The name field may hold garbage after its NUL; everything else is identical.
     const std::size_t name_end = 4 + s->app_name.size() + 1;
-    EXPECT_TRUE(std::equal(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(name_end), d.begin()));
+    EXPECT_TRUE(
+        std::equal(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(name_end), d.begin()));
     EXPECT_TRUE(std::equal(out.begin() + 260, out.end(), d.begin() + 260));
   }
 }
@@ -162,7 +166,8 @@ TEST(NatNetByteExact, RigidBodiesAre38BytesFrom30AndSectionsAreSizedFrom41) {
   two.rigid_bodies.resize(2);
   std::vector<std::uint8_t> a;
   std::vector<std::uint8_t> b;
-  for (const Version v : {Version{3, 0, 0, 0}, Version{3, 1, 0, 0}, Version{4, 0, 0, 0}, Version{4, 1, 0, 0}}) {
+  for (const Version v :
+       {Version{3, 0, 0, 0}, Version{3, 1, 0, 0}, Version{4, 0, 0, 0}, Version{4, 1, 0, 0}}) {
     ASSERT_EQ(encode_frame(one, v, a), EncodeStatus::ok);
     ASSERT_EQ(encode_frame(two, v, b), EncodeStatus::ok);
     EXPECT_EQ(b.size() - a.size(), 38U);

@@ -41,7 +41,8 @@ inline FrameOfData rich_frame(int seed = 1) {
   FrameOfData f;
   const auto s = static_cast<float>(seed);
   f.frame_number = 1000 + seed;
-  f.marker_sets = {{"all", {{0.1F, 0.2F, 0.3F}, {0.4F, 0.5F, 0.6F}}}, {"quad", {{1.5F, -2.5F, s}}}, {"", {}}};
+  f.marker_sets = {
+      {"all", {{0.1F, 0.2F, 0.3F}, {0.4F, 0.5F, 0.6F}}}, {"quad", {{1.5F, -2.5F, s}}}, {"", {}}};
   f.legacy_markers = {{7.0F, 8.0F, 9.0F}};
   RigidBody rb;
   rb.id = 3;
@@ -66,9 +67,13 @@ inline FrameOfData rich_frame(int seed = 1) {
   a.rigid_bodies = {{11, {1, 2, 3}, {0, 0, 0, 1}, 0.001F, 1}};
   a.markers = {{12, {4, 5, 6}, 0.02F, marker_flags::active, 0.0003F}};
   f.assets = {a};
-  f.labeled_markers = {{(3 << 16) | 1, {0.3F, 1.0F, -0.5F}, 0.014F,
-                        static_cast<std::int16_t>(marker_flags::model_solved | marker_flags::has_model), 0.0002F},
-                       {7, {1, 1, 1}, 0.01F, marker_flags::unlabeled, 0.0F}};
+  f.labeled_markers = {
+      {(3 << 16) | 1,
+       {0.3F, 1.0F, -0.5F},
+       0.014F,
+       static_cast<std::int16_t>(marker_flags::model_solved | marker_flags::has_model),
+       0.0002F},
+      {7, {1, 1, 1}, 0.01F, marker_flags::unlabeled, 0.0F}};
   f.force_plates = {{1, {{1.0F, 2.0F, 3.0F}, {}, {4.0F}}}};
   f.devices = {{2, {{5.0F, 6.0F}}}, {3, {}}};
   f.suffix.latency = 0.004F;

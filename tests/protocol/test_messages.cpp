@@ -8,9 +8,9 @@
 #include <fstream>
 #include <limits>
 #include <random>
-#include <vector>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "helpers.hpp"
 #include "hoverlink/protocol.h"

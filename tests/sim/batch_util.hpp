@@ -11,7 +11,9 @@
 
 namespace hoverlink::sim::testing {
 
-inline std::string config_dir() { return std::string(HOVERLINK_SOURCE_DIR) + "/config"; }
+inline std::string config_dir() {
+  return std::string(HOVERLINK_SOURCE_DIR) + "/config";
+}
 
 inline std::string scenario_file(const std::string& name) {
   return config_dir() + "/scenarios/" + name + ".json";

@@ -24,9 +24,8 @@ void BM_PlantStep(benchmark::State& state) {
     benchmark::DoNotOptimize(plant.state());
   }
   state.SetItemsProcessed(state.iterations());
-  state.counters["realtime_x"] =
-      benchmark::Counter(static_cast<double>(state.iterations()) * plant.step_s(),
-                         benchmark::Counter::kIsRate);
+  state.counters["realtime_x"] = benchmark::Counter(
+      static_cast<double>(state.iterations()) * plant.step_s(), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_PlantStep);
 

@@ -46,10 +46,14 @@ void run_paper(benchmark::State& state, bool with_log) {
   }
 }
 
-void BM_BatchPaperCrosswind200s(benchmark::State& state) { run_paper(state, false); }
+void BM_BatchPaperCrosswind200s(benchmark::State& state) {
+  run_paper(state, false);
+}
 BENCHMARK(BM_BatchPaperCrosswind200s)->Unit(benchmark::kMillisecond)->Iterations(3);
 
-void BM_BatchPaperCrosswind200sWithLog(benchmark::State& state) { run_paper(state, true); }
+void BM_BatchPaperCrosswind200sWithLog(benchmark::State& state) {
+  run_paper(state, true);
+}
 BENCHMARK(BM_BatchPaperCrosswind200sWithLog)->Unit(benchmark::kMillisecond)->Iterations(3);
 
 }  // namespace

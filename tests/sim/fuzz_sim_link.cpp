@@ -10,7 +10,9 @@
 
 namespace {
 
-double unit(std::uint8_t b) { return b / 255.0; }
+double unit(std::uint8_t b) {
+  return b / 255.0;
+}
 
 }  // namespace
 

@@ -20,9 +20,9 @@ struct ScenarioResult {
   std::uint64_t mocap_frames = 0;
   std::uint64_t uplink_bytes = 0;
   std::uint64_t downlink_bytes = 0;
-  double mean_theta_in_wind = 0;    // paper pitch, 60..150 s
-  double max_abs_x_in_wind = 0;     // 60..150 s
-  double mean_z_before_wind = 0;    // 20..50 s, above the resting height
+  double mean_theta_in_wind = 0;  // paper pitch, 60..150 s
+  double max_abs_x_in_wind = 0;   // 60..150 s
+  double mean_z_before_wind = 0;  // 20..50 s, above the resting height
   double rest_height = 0;
 };
 

@@ -29,7 +29,9 @@ inline VehicleParams dragless(VehicleParams v) {
   return v;
 }
 
-inline PwmUs all(double pwm) { return {pwm, pwm, pwm, pwm}; }
+inline PwmUs all(double pwm) {
+  return {pwm, pwm, pwm, pwm};
+}
 
 // A state in the air at `height`, level, rotors at the steady speed of `pwm`.
 inline PlantState airborne(const VehicleParams& v, double height, double pwm) {

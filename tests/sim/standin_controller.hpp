@@ -48,8 +48,8 @@ class StandinController {
     const Eigen::Matrix3d er = 0.5 * (rd.transpose() * r - r.transpose() * rd);
     const Eigen::Vector3d e_r(er(2, 1), er(0, 2), er(1, 0));
     const double w = 10.0, zeta = 0.8;  // attitude loop natural frequency and damping
-    const Eigen::Vector3d m = -(j_ * w * w).cwiseProduct(e_r) -
-                              (2.0 * zeta * w * j_).cwiseProduct(s.body_rate_rad_s);
+    const Eigen::Vector3d m =
+        -(j_ * w * w).cwiseProduct(e_r) - (2.0 * zeta * w * j_).cwiseProduct(s.body_rate_rad_s);
     const Eigen::Vector4d t = mix_ * Eigen::Vector4d(u, m.x(), m.y(), m.z());
     PwmUs pwm{};
     for (int i = 0; i < 4; ++i) {

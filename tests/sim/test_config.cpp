@@ -122,17 +122,20 @@ sim::SimConfig parse_sim(const std::string& text) {
 }
 
 TEST(SimConfig, ValidatesKeys) {
-  EXPECT_NE(error_of([] { (void)parse_sim(R"({"wind": {"crosswnd": {}}})"); })
-                .find("/sim/wind/crosswnd: unknown key"),
-            std::string::npos);
   EXPECT_NE(error_of([] {
-              (void)parse_sim(R"({"wind": {"crosswind": {"start_s": 10, "end_s": 12, "ramp_s": 2}}})");
-            }).find("ramps do not fit"),
+              (void)parse_sim(R"({"wind": {"crosswnd": {}}})");
+            }).find("/sim/wind/crosswnd: unknown key"),
             std::string::npos);
+  EXPECT_NE(
+      error_of([] {
+        (void)parse_sim(R"({"wind": {"crosswind": {"start_s": 10, "end_s": 12, "ramp_s": 2}}})");
+      }).find("ramps do not fit"),
+      std::string::npos);
   EXPECT_NE(error_of([] { (void)parse_sim(R"({"link": {"stop_bits": 1.2}})"); }).find("stop_bits"),
             std::string::npos);
-  EXPECT_NE(error_of([] { (void)parse_sim(R"({"mocap": {"occlusions": [{"start_s": 3, "end_s": 1}]}})"); })
-                .find("/sim/mocap/occlusions/0/end_s"),
+  EXPECT_NE(error_of([] {
+              (void)parse_sim(R"({"mocap": {"occlusions": [{"start_s": 3, "end_s": 1}]}})");
+            }).find("/sim/mocap/occlusions/0/end_s"),
             std::string::npos);
   const auto c = parse_sim(
       R"({"seed": 7, "wind": {"turbulence": {"model": "mil_f_8785c", "w20_m_s": 5}},

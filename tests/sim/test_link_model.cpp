@@ -1,7 +1,7 @@
 // Serial + XBee link model: pacing, packetization, buffers, RF timing, faults, determinism.
 #include <bit>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <numeric>
 #include <vector>
 
@@ -178,9 +178,9 @@ TEST(Link, InjectedFaults) {
 std::vector<TimedByte> traffic(std::uint64_t seed, double advance_step) {
   LinkConfig c;
   c.xbee.attempt_loss_probability = 0.3;
-  LinkDirection d(c, {.bit_flip_probability = 0.05, .insert_probability = 0.01,
-                      .delete_probability = 0.01},
-                  seed);
+  LinkDirection d(
+      c, {.bit_flip_probability = 0.05, .insert_probability = 0.01, .delete_probability = 0.01},
+      seed);
   std::vector<TimedByte> out;
   double t = 0.0;
   for (int k = 0; k < 40; ++k) {

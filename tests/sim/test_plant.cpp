@@ -110,8 +110,7 @@ void expect_conserved(const VehicleParams& v, const std::array<double, 4>& rotor
   for (int i = 0; i < 4; ++i) {
     EXPECT_NEAR(plant.state().rotor_speed_rad_s[i], rotor_speed[i], 1e-9);
   }
-  std::printf("  relative drift over 20 s: energy %.2e, angular momentum %.2e\n", worst_e,
-              worst_l);
+  std::printf("  relative drift over 20 s: energy %.2e, angular momentum %.2e\n", worst_e, worst_l);
 }
 
 TEST(Plant, FreeTumblingBodyConservesEnergyAndAngularMomentum) {
@@ -466,8 +465,8 @@ TEST(Battery, SagsWithCurrentAndDrainsCharge) {
   const double shaft = 4.0 * v.rotor.torque_coefficient_N_m_s2 * omega * omega * omega;
   EXPECT_NEAR(out.shaft_power_W, shaft, 1e-9 * shaft);
   const double voc = v.battery.cells * v.battery.full_cell_V;
-  EXPECT_NEAR(out.battery_voltage_V, voc - v.battery.internal_resistance_ohm * out.battery_current_A,
-              1e-9);
+  EXPECT_NEAR(out.battery_voltage_V,
+              voc - v.battery.internal_resistance_ohm * out.battery_current_A, 1e-9);
   EXPECT_NEAR(out.battery_voltage_V * out.battery_current_A,
               shaft / v.battery.drive_efficiency + v.battery.avionics_power_W, 1e-6);
   EXPECT_GT(out.battery_current_A, 1.0);
@@ -482,7 +481,8 @@ TEST(Battery, SagsWithCurrentAndDrainsCharge) {
   sag.plant().set_state(airborne(v, 2.0, pwm));
   sag.set_pwm(all(pwm));
   sag.run_until(1.0);
-  const double scale = sag.outputs().battery_voltage_V / (v.battery.cells * v.battery.nominal_cell_V);
+  const double scale =
+      sag.outputs().battery_voltage_V / (v.battery.cells * v.battery.nominal_cell_V);
   EXPECT_NEAR(sag.state().rotor_speed_rad_s[0], omega * scale, 1e-3 * omega);
 }
 

@@ -26,9 +26,15 @@ using testing::setup_of;
 const json& window(const BatchResult& r, const std::string& name) {
   return r.summary["tracking"]["windows"][name];
 }
-double mean_of(const json& w, int axis) { return w["mean_m"][axis].get<double>(); }
-double rms_of(const json& w, int axis) { return w["rms_m"][axis].get<double>(); }
-double max_of(const json& w, int axis) { return w["max_abs_m"][axis].get<double>(); }
+double mean_of(const json& w, int axis) {
+  return w["mean_m"][axis].get<double>();
+}
+double rms_of(const json& w, int axis) {
+  return w["rms_m"][axis].get<double>();
+}
+double max_of(const json& w, int axis) {
+  return w["max_abs_m"][axis].get<double>();
+}
 
 bool has_event(const BatchResult& r, const std::string& text) {
   for (const auto& e : r.events) {
@@ -104,8 +110,9 @@ TEST(BatchScenario, UnknownKeysAndBadValuesAreErrorsNamingThePath) {
   };
   EXPECT_NE(error_of({{"scenario", {{"durration_s", 3}}}}).find("/scenario/durration_s"),
             std::string::npos);
-  EXPECT_NE(error_of({{"sim", {{"wind", {{"crosswnd", json::object()}}}}}}).find("/sim/wind/crosswnd"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of({{"sim", {{"wind", {{"crosswnd", json::object()}}}}}}).find("/sim/wind/crosswnd"),
+      std::string::npos);
   EXPECT_NE(error_of({{"control", {{"controller", "mpc"}}}}).find("/control/controller"),
             std::string::npos);
   EXPECT_NE(error_of({{"scenario", {{"actions", {{{"do", "flip"}, {"at_s", 1}}}}}}}).find("do"),
@@ -114,7 +121,8 @@ TEST(BatchScenario, UnknownKeysAndBadValuesAreErrorsNamingThePath) {
             std::string::npos);
   EXPECT_NE(error_of({{"scenario", {{"natnet_version", "5.0"}}}}).find("natnet_version"),
             std::string::npos);
-  EXPECT_NE(error_of({{"extra_section", json::object()}}).find("/extra_section"), std::string::npos);
+  EXPECT_NE(error_of({{"extra_section", json::object()}}).find("/extra_section"),
+            std::string::npos);
   EXPECT_NE(error_of({{"scenario", {{"faults", {{"byte_error_rate", 0.001}}}}},
                       {"sim", {{"link", {{"uplink", {{"bit_flip_probability", 0.01}}}}}}}})
                 .find("byte_error_rate"),
@@ -160,14 +168,15 @@ TEST(BatchClosedLoop, PaperHoverReachesAndHoldsThreeCentimetres) {
     runner.step();
   }
   const json s = runner.summary();
-  std::printf("  hover: within 0.3 m +- 3 cm from t = %.2f s on; 20..55 s: rms (%.1f, %.1f, %.1f) mm, "
-              "max |e| (%.1f, %.1f, %.1f) mm, max horizontal distance %.1f mm\n",
-              last_outside, 1e3 * s["tracking"]["windows"]["hover"]["rms_m"][0].get<double>(),
-              1e3 * s["tracking"]["windows"]["hover"]["rms_m"][1].get<double>(),
-              1e3 * s["tracking"]["windows"]["hover"]["rms_m"][2].get<double>(),
-              1e3 * s["tracking"]["windows"]["hover"]["max_abs_m"][0].get<double>(),
-              1e3 * s["tracking"]["windows"]["hover"]["max_abs_m"][1].get<double>(),
-              1e3 * s["tracking"]["windows"]["hover"]["max_abs_m"][2].get<double>(), 1e3 * max_xy);
+  std::printf(
+      "  hover: within 0.3 m +- 3 cm from t = %.2f s on; 20..55 s: rms (%.1f, %.1f, %.1f) mm, "
+      "max |e| (%.1f, %.1f, %.1f) mm, max horizontal distance %.1f mm\n",
+      last_outside, 1e3 * s["tracking"]["windows"]["hover"]["rms_m"][0].get<double>(),
+      1e3 * s["tracking"]["windows"]["hover"]["rms_m"][1].get<double>(),
+      1e3 * s["tracking"]["windows"]["hover"]["rms_m"][2].get<double>(),
+      1e3 * s["tracking"]["windows"]["hover"]["max_abs_m"][0].get<double>(),
+      1e3 * s["tracking"]["windows"]["hover"]["max_abs_m"][1].get<double>(),
+      1e3 * s["tracking"]["windows"]["hover"]["max_abs_m"][2].get<double>(), 1e3 * max_xy);
   EXPECT_GT(last_outside, 1.0);   // it took off
   EXPECT_LT(last_outside, 20.0);  // and settled (the paper's z weights: a 7 s time constant)
   const auto& w = s["tracking"]["windows"]["hover"];
@@ -203,20 +212,21 @@ TEST(BatchClosedLoop, CrosswindOicRemovesTheSteadyStateErrorLqrKeepsOne) {
   const BatchResult o = run_scenario("paper-crosswind");
   const BatchResult l = run_scenario("paper-crosswind", {}, lqr);
   const BatchResult p = run_scenario("paper-crosswind", {}, pid);
-  std::printf("  4.3 m/s crosswind toward +x, 110..150 s: mean error x / z (mm), rms x (mm), max |x| in "
-              "50..80 s (mm); energy\n");
+  std::printf(
+      "  4.3 m/s crosswind toward +x, 110..150 s: mean error x / z (mm), rms x (mm), max |x| in "
+      "50..80 s (mm); energy\n");
   for (const auto* r : {&o, &l, &p}) {
     const auto& ws = window(*r, "wind_steady");
     const auto& e = r->summary["energy"];
-    std::printf("  %-4s mean x %8.1f  z %8.1f   rms x %7.1f   onset max x %7.1f   shaft %.0f J  "
-                "sum u^2 T %.1f  sum (u-mg)^2 T %.2f  sum tau^2 T %.0f  paper %.1f J s\n",
-                r->summary["controller"].get<std::string>().c_str(), 1e3 * mean_of(ws, 0),
-                1e3 * mean_of(ws, 2), 1e3 * rms_of(ws, 0),
-                1e3 * max_of(window(*r, "wind_onset"), 0),
-                e["rotor_shaft_energy_J"].get<double>(), e["control_effort"]["sum_u2_T_N2s"].get<double>(),
-                e["control_effort"]["sum_u_minus_mg_2_T_N2s"].get<double>(),
-                e["control_effort"]["sum_tau2_T_rad2_s3"].get<double>(),
-                e["paper_metric"]["integral_J_s"].get<double>());
+    std::printf(
+        "  %-4s mean x %8.1f  z %8.1f   rms x %7.1f   onset max x %7.1f   shaft %.0f J  "
+        "sum u^2 T %.1f  sum (u-mg)^2 T %.2f  sum tau^2 T %.0f  paper %.1f J s\n",
+        r->summary["controller"].get<std::string>().c_str(), 1e3 * mean_of(ws, 0),
+        1e3 * mean_of(ws, 2), 1e3 * rms_of(ws, 0), 1e3 * max_of(window(*r, "wind_onset"), 0),
+        e["rotor_shaft_energy_J"].get<double>(), e["control_effort"]["sum_u2_T_N2s"].get<double>(),
+        e["control_effort"]["sum_u_minus_mg_2_T_N2s"].get<double>(),
+        e["control_effort"]["sum_tau2_T_rad2_s3"].get<double>(),
+        e["paper_metric"]["integral_J_s"].get<double>());
   }
   // OIC: the integrator takes the offset out; the vehicle leans into the wind.
   EXPECT_LT(std::abs(mean_of(window(o, "wind_steady"), 0)), 0.01);
@@ -246,14 +256,14 @@ TEST(BatchClosedLoop, KalmanFilterVersusFiniteDifference) {
     for (const auto* r : {&k, &f}) {
       const auto& w = window(*r, win);
       const auto& e = r->summary["energy"]["control_effort"];
-      std::printf("  %-16s %-18s rms (%6.1f, %6.1f, %6.1f)  max (%6.1f, %6.1f, %6.1f)  sum u^2 T %.1f  "
-                  "sum (u-mg)^2 T %.3f  sum tau^2 T %.0f  shaft %.0f J\n",
-                  (scenario + "/" + win).c_str(),
-                  r->summary["estimator_filter"].get<std::string>().c_str(), 1e3 * rms_of(w, 0),
-                  1e3 * rms_of(w, 1), 1e3 * rms_of(w, 2), 1e3 * max_of(w, 0), 1e3 * max_of(w, 1),
-                  1e3 * max_of(w, 2), e["sum_u2_T_N2s"].get<double>(),
-                  e["sum_u_minus_mg_2_T_N2s"].get<double>(), e["sum_tau2_T_rad2_s3"].get<double>(),
-                  r->summary["energy"]["rotor_shaft_energy_J"].get<double>());
+      std::printf(
+          "  %-16s %-18s rms (%6.1f, %6.1f, %6.1f)  max (%6.1f, %6.1f, %6.1f)  sum u^2 T %.1f  "
+          "sum (u-mg)^2 T %.3f  sum tau^2 T %.0f  shaft %.0f J\n",
+          (scenario + "/" + win).c_str(), r->summary["estimator_filter"].get<std::string>().c_str(),
+          1e3 * rms_of(w, 0), 1e3 * rms_of(w, 1), 1e3 * rms_of(w, 2), 1e3 * max_of(w, 0),
+          1e3 * max_of(w, 1), 1e3 * max_of(w, 2), e["sum_u2_T_N2s"].get<double>(),
+          e["sum_u_minus_mg_2_T_N2s"].get<double>(), e["sum_tau2_T_rad2_s3"].get<double>(),
+          r->summary["energy"]["rotor_shaft_energy_J"].get<double>());
       EXPECT_TRUE(r->summary["outcome"]["on_ground"].get<bool>());  // both fly and land
     }
     // The Kalman filter's smoother rates: less horizontal error and much less torque activity.
@@ -274,11 +284,12 @@ TEST(BatchFaults, MocapDropoutHoldsThenTheVehiclesFailsafeLandsIt) {
   const double give_up = event_time(r, "mocap_hold -> failsafe_landing");
   const double failsafe = event_time(r, "vehicle: FLYING -> FAILSAFE (link lost)");
   const double landed = event_time(r, "vehicle: FAILSAFE -> LANDED");
-  std::printf("  mocap dropout at 20.0 s: hold %.3f s, commands stopped %.3f s, vehicle failsafe %.3f "
-              "s, landed %.3f s\n",
-              hold, give_up, failsafe, landed);
-  EXPECT_NEAR(hold, 20.2, 0.06);     // mocap_timeout_s 0.2 after the last frame
-  EXPECT_NEAR(give_up, 20.7, 0.06);  // + mocap_hold_s 0.5
+  std::printf(
+      "  mocap dropout at 20.0 s: hold %.3f s, commands stopped %.3f s, vehicle failsafe %.3f "
+      "s, landed %.3f s\n",
+      hold, give_up, failsafe, landed);
+  EXPECT_NEAR(hold, 20.2, 0.06);               // mocap_timeout_s 0.2 after the last frame
+  EXPECT_NEAR(give_up, 20.7, 0.06);            // + mocap_hold_s 0.5
   EXPECT_NEAR(failsafe, give_up + 0.5, 0.06);  // the shim's LINK_TIMEOUT_S after the last COMMAND
   EXPECT_GT(landed, failsafe);
   EXPECT_LT(landed, failsafe + 3.0);
@@ -300,8 +311,8 @@ TEST(BatchFaults, MocapDropoutHoldsThenTheVehiclesFailsafeLandsIt) {
 
 TEST(BatchFaults, MocapDropoutShorterThanTheHoldIsRiddenThrough) {
   // The default safety (mocap_hold_s 1.0): a 1 s dropout ends within the hold.
-  const BatchResult r =
-      run_scenario("mocap-dropout", {{"safety", {{"mocap_hold_s", 1.0}}}, {"scenario", {{"duration_s", 30}}}});
+  const BatchResult r = run_scenario(
+      "mocap-dropout", {{"safety", {{"mocap_hold_s", 1.0}}}, {"scenario", {{"duration_s", 30}}}});
   EXPECT_TRUE(has_event(r, "flying -> mocap_hold"));
   EXPECT_TRUE(has_event(r, "mocap_hold -> flying: mocap is back"));
   EXPECT_FALSE(has_event(r, "FAILSAFE"));
@@ -315,11 +326,12 @@ TEST(BatchFaults, LinkCutLandsByTheShimsFailsafe) {
   const double failsafe = event_time(r, "vehicle: FLYING -> FAILSAFE (link lost)");
   const double landed = event_time(r, "vehicle: FAILSAFE -> LANDED");
   const auto& o = r.summary["outcome"];
-  std::printf("  link cut 20..24 s: vehicle failsafe %.3f s, landed %.3f s (%s), drift to (%.2f, %.2f) "
-              "m, max tilt %.1f deg\n",
-              failsafe, landed, o["vehicle_reason"].get<std::string>().c_str(),
-              o["final_position_m"][0].get<double>(), o["final_position_m"][1].get<double>(),
-              o["max_tilt_deg"].get<double>());
+  std::printf(
+      "  link cut 20..24 s: vehicle failsafe %.3f s, landed %.3f s (%s), drift to (%.2f, %.2f) "
+      "m, max tilt %.1f deg\n",
+      failsafe, landed, o["vehicle_reason"].get<std::string>().c_str(),
+      o["final_position_m"][0].get<double>(), o["final_position_m"][1].get<double>(),
+      o["max_tilt_deg"].get<double>());
   EXPECT_GT(failsafe, 20.3);
   EXPECT_LT(failsafe, 20.6);
   EXPECT_GT(landed, failsafe);
@@ -355,16 +367,15 @@ TEST(BatchFaults, ByteErrorsAreCountedAndTheVehicleStillFlies) {
 // ---- operator, NatNet versions, log, determinism -----------------------------------------------
 
 TEST(BatchOperator, GotoMovesTheVehicleAndKillStopsIt) {
-  const json patch = {
-      {"sim", {{"wind", {{"crosswind", {{"enabled", false}}}}}}},
-      {"scenario",
-       {{"duration_s", 22},
-        {"actions",
-         {{{"when", "ready"}, {"do", "arm"}},
-          {{"when", "armed"}, {"after_s", 0.5}, {"do", "takeoff"}},
-          {{"at_s", 8}, {"do", "goto"}, {"position_m", {0.5, -0.3, 0.5}}},
-          {{"when", "hovering"}, {"after_s", 6}, {"do", "kill"}}}},
-        {"windows", {{{"name", "at_target"}, {"start_s", 15}, {"end_s", 16}}}}}}};
+  const json patch = {{"sim", {{"wind", {{"crosswind", {{"enabled", false}}}}}}},
+                      {"scenario",
+                       {{"duration_s", 22},
+                        {"actions",
+                         {{{"when", "ready"}, {"do", "arm"}},
+                          {{"when", "armed"}, {"after_s", 0.5}, {"do", "takeoff"}},
+                          {{"at_s", 8}, {"do", "goto"}, {"position_m", {0.5, -0.3, 0.5}}},
+                          {{"when", "hovering"}, {"after_s", 6}, {"do", "kill"}}}},
+                        {"windows", {{{"name", "at_target"}, {"start_s", 15}, {"end_s", 16}}}}}}};
   const BatchResult r = run_scenario("demo", patch);
   EXPECT_TRUE(has_event(r, "operator goto: going"));
   EXPECT_TRUE(has_event(r, "operator kill: KILL sent"));
@@ -414,10 +425,11 @@ std::string slurp(const std::string& path) {
 }
 
 TEST(BatchLog, ColumnsRowsAndSidecar) {
-  const fs::path dir = fs::temp_directory_path() / ("hoverlink-batch-log-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("hoverlink-batch-log-" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  const BatchResult r = run_batch(testing::config_dir(), testing::scenario_file("demo"), {},
-                                  dir.string());
+  const BatchResult r =
+      run_batch(testing::config_dir(), testing::scenario_file("demo"), {}, dir.string());
   const std::string csv = (dir / "demo-oic-seed1.csv").string();
   ASSERT_EQ(r.csv_path, csv);
   std::ifstream in(csv);
@@ -455,7 +467,8 @@ TEST(BatchLog, ColumnsRowsAndSidecar) {
 }
 
 TEST(BatchDeterminism, SameSeedGivesABitwiseIdenticalLog) {
-  const fs::path dir = fs::temp_directory_path() / ("hoverlink-batch-det-" + std::to_string(::getpid()));
+  const fs::path dir =
+      fs::temp_directory_path() / ("hoverlink-batch-det-" + std::to_string(::getpid()));
   fs::create_directories(dir);
   const json patch = {{"scenario", {{"duration_s", 12}}}};
   auto log_of = [&](const std::string& name, std::uint64_t seed) {

@@ -13,10 +13,10 @@
 #include <random>
 #include <thread>
 
+#include <gtest/gtest.h>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/posix/stream_descriptor.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <gtest/gtest.h>
 
 #include "batch_util.hpp"
 #include "estimation/estimator.hpp"
@@ -87,8 +87,7 @@ TEST(Loopback, NatNetFromTheEmulatorAndACommandOverThePty) {
   natnet::Client client(io, nc, [&](const natnet::RigidBodySample& s) {
     ++samples;
     last = estimation::PoseSample::from_motive(
-        estimation::MotiveUpAxis::y, 0.0,
-        Eigen::Vector3d(s.position.x, s.position.y, s.position.z),
+        estimation::MotiveUpAxis::y, 0.0, Eigen::Vector3d(s.position.x, s.position.y, s.position.z),
         Eigen::Quaterniond(s.orientation.qw, s.orientation.qx, s.orientation.qy, s.orientation.qz),
         s.tracking_valid);
   });
@@ -111,28 +110,31 @@ TEST(Loopback, NatNetFromTheEmulatorAndACommandOverThePty) {
   std::size_t bytes_in = 0;
   std::function<void()> read;
   read = [&] {
-    port.async_read_some(asio::buffer(buffer), [&](const boost::system::error_code& ec, std::size_t n) {
-      if (ec) {
-        return;
-      }
-      bytes_in += n;
-      ground.on_bytes({buffer.data(), n}, seconds_since(t0), sink);
-      read();
-    });
+    port.async_read_some(asio::buffer(buffer),
+                         [&](const boost::system::error_code& ec, std::size_t n) {
+                           if (ec) {
+                             return;
+                           }
+                           bytes_in += n;
+                           ground.on_bytes({buffer.data(), n}, seconds_since(t0), sink);
+                           read();
+                         });
   };
   read();
 
-  ASSERT_TRUE(run_until(io, [&] { return samples >= 20 && ground.health(seconds_since(t0)).in_session; },
-                        10.0))
+  ASSERT_TRUE(run_until(
+      io, [&] { return samples >= 20 && ground.health(seconds_since(t0)).in_session; }, 10.0))
       << samples << " NatNet samples, " << bytes_in << " bytes from the vehicle";
   EXPECT_TRUE(last.tracking_valid);
   EXPECT_NEAR(last.position_m.z(), 0.0, 0.005);  // the pivot on the floor, Y-up mapped to z up
 
   protocol::Command command{};  // thrust 0, no ARM: a valid COMMAND the vehicle accepts
   ASSERT_TRUE(ground.send_command(command, seconds_since(t0), sink));
-  ASSERT_TRUE(run_until(io, [&] { return sim.vehicle().shim().counters.commands >= 1; }, 5.0));
+  ASSERT_TRUE(run_until(
+      io, [&] { return sim.vehicle().shim().counters.commands >= 1; }, 5.0));
   // ... and its telemetry comes back with the round trip through the paced line.
-  ASSERT_TRUE(run_until(io, [&] { return ground.health(seconds_since(t0)).rtt.samples >= 1; }, 5.0));
+  ASSERT_TRUE(run_until(
+      io, [&] { return ground.health(seconds_since(t0)).rtt.samples >= 1; }, 5.0));
   const auto& health = ground.health(seconds_since(t0));
   EXPECT_GT(health.rtt.last_s, 0.015);  // ~30 bytes each way at 38,400 baud plus the XBee
   EXPECT_LT(health.rtt.last_s, 0.5);
@@ -179,7 +181,8 @@ TEST(Loopback, CatchesUpWhenLateWithoutDrifting) {
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
   const double before = sim.virtual_time();
   const auto t_late = Clock::now();
-  ASSERT_TRUE(run_until(io, [&] { return sim.virtual_time() > before + 0.14; }, 2.0));
+  ASSERT_TRUE(run_until(
+      io, [&] { return sim.virtual_time() > before + 0.14; }, 2.0));
   EXPECT_LT(seconds_since(t_late), 0.05);  // caught up at the next tick, many steps at once
   EXPECT_GE(sim.stats().max_catch_up_steps, 100U);
   io.run_for(std::chrono::milliseconds(100));

@@ -20,10 +20,16 @@ int main(int argc, char** argv) {
   app.add_option("--config", config_path, "config file (its \"control\" section is used)")
       ->required();
   app.add_flag("--json", json, "print JSON instead of text");
-  app.add_option("--mass-kg", vehicle.mass_kg, "vehicle mass, kg")->capture_default_str()->check(CLI::Range(0.01, 100.0));
-  app.add_option("--gravity", vehicle.gravity, "gravity, m/s^2")->capture_default_str()->check(CLI::Range(0.1, 30.0));
-  app.add_option("--min-thrust-n", vehicle.min_thrust_n, "collective thrust lower limit, N")->capture_default_str();
-  app.add_option("--max-thrust-n", vehicle.max_thrust_n, "collective thrust upper limit, N")->capture_default_str();
+  app.add_option("--mass-kg", vehicle.mass_kg, "vehicle mass, kg")
+      ->capture_default_str()
+      ->check(CLI::Range(0.01, 100.0));
+  app.add_option("--gravity", vehicle.gravity, "gravity, m/s^2")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 30.0));
+  app.add_option("--min-thrust-n", vehicle.min_thrust_n, "collective thrust lower limit, N")
+      ->capture_default_str();
+  app.add_option("--max-thrust-n", vehicle.max_thrust_n, "collective thrust upper limit, N")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   return hoverlink::control::run_gains_command(config_path, json, vehicle, std::cout, std::cerr);
 }

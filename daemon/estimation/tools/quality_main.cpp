@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
   app.add_option("--rate", options.rate_hz, "mocap rate, Hz")->check(CLI::Range(20.0, 1000.0));
   app.add_option("--position-noise", options.position_noise_m, "position noise std, m");
   app.add_option("--attitude-noise-deg", attitude_noise_deg, "attitude noise std, deg");
-  app.add_option("--duration", options.duration_s, "seconds of trajectory")->check(CLI::Range(5.0, 3600.0));
+  app.add_option("--duration", options.duration_s, "seconds of trajectory")
+      ->check(CLI::Range(5.0, 3600.0));
   app.add_option("--seed", options.seed, "noise seed");
   app.add_flag("--sweep", sweep, "also sweep the Kalman jerk densities");
   CLI11_PARSE(app, argc, argv);
@@ -46,10 +47,10 @@ int main(int argc, char** argv) {
   std::printf("rate %.0f Hz, noise %.2f mm / %.2f deg, %.0f s, seed %llu\n\n", options.rate_hz,
               options.position_noise_m * 1000.0, attitude_noise_deg, options.duration_s,
               static_cast<unsigned long long>(options.seed));
-  std::printf("| %-34s | %6s | %7s | %5s | %7s | %6s | %5s | %6s | %6s |\n", "filter",
-              "v rms", "v noise", "v lag", "rate rms", "r noise", "r lag", "p rms", "ang rms");
-  std::printf("| %-34s | %6s | %7s | %5s | %7s | %6s | %5s | %6s | %6s |\n", "",
-              "mm/s", "mm/s", "ms", "deg/s", "deg/s", "ms", "mm", "deg");
+  std::printf("| %-34s | %6s | %7s | %5s | %7s | %6s | %5s | %6s | %6s |\n", "filter", "v rms",
+              "v noise", "v lag", "rate rms", "r noise", "r lag", "p rms", "ang rms");
+  std::printf("| %-34s | %6s | %7s | %5s | %7s | %6s | %5s | %6s | %6s |\n", "", "mm/s", "mm/s",
+              "ms", "deg/s", "deg/s", "ms", "mm", "deg");
   std::printf("|%s|--------|---------|-------|---------|--------|-------|--------|--------|\n",
               std::string(36, '-').c_str());
 

@@ -8,8 +8,12 @@ using nlohmann::json;
 
 namespace {
 
-json vec(const Vec3f& v) { return json::array({v.x, v.y, v.z}); }
-json quat(const Quatf& q) { return json::array({q.qx, q.qy, q.qz, q.qw}); }
+json vec(const Vec3f& v) {
+  return json::array({v.x, v.y, v.z});
+}
+json quat(const Quatf& q) {
+  return json::array({q.qx, q.qy, q.qz, q.qw});
+}
 json vecs(const std::vector<Vec3f>& vs) {
   json a = json::array();
   for (const auto& v : vs) {
@@ -46,11 +50,15 @@ json analog(const std::vector<AnalogDevice>& ds) {
 json rb_description(const RigidBodyDescription& d) {
   json markers = json::array();
   for (const auto& m : d.markers) {
-    markers.push_back({{"offset", vec(m.offset)}, {"active_label", m.active_label}, {"name", m.name}});
+    markers.push_back(
+        {{"offset", vec(m.offset)}, {"active_label", m.active_label}, {"name", m.name}});
   }
-  return {{"name", d.name},          {"id", d.id},
-          {"parent_id", d.parent_id}, {"offset", vec(d.offset)},
-          {"rotation_offset", quat(d.rotation_offset)}, {"markers", markers}};
+  return {{"name", d.name},
+          {"id", d.id},
+          {"parent_id", d.parent_id},
+          {"offset", vec(d.offset)},
+          {"rotation_offset", quat(d.rotation_offset)},
+          {"markers", markers}};
 }
 
 std::string hex(std::span<const std::uint8_t> b) {
@@ -75,15 +83,17 @@ std::string c_text(std::span<const std::uint8_t> b) {
 
 json to_json(const ServerInfo& s) {
   json j = {{"app_name", s.app_name},
-            {"app_version", std::to_string(s.app_version[0]) + "." + std::to_string(s.app_version[1]) + "." +
-                                std::to_string(s.app_version[2]) + "." + std::to_string(s.app_version[3])},
+            {"app_version",
+             std::to_string(s.app_version[0]) + "." + std::to_string(s.app_version[1]) + "." +
+                 std::to_string(s.app_version[2]) + "." + std::to_string(s.app_version[3])},
             {"natnet_version", s.natnet_version.to_string()}};
   if (s.has_connection_info) {
     j["clock_frequency_hz"] = s.clock_frequency_hz;
     j["data_port"] = s.data_port;
     j["is_multicast"] = s.is_multicast;
-    j["multicast_group"] = std::to_string(s.multicast_group[0]) + "." + std::to_string(s.multicast_group[1]) + "." +
-                           std::to_string(s.multicast_group[2]) + "." + std::to_string(s.multicast_group[3]);
+    j["multicast_group"] =
+        std::to_string(s.multicast_group[0]) + "." + std::to_string(s.multicast_group[1]) + "." +
+        std::to_string(s.multicast_group[2]) + "." + std::to_string(s.multicast_group[3]);
   }
   return j;
 }
@@ -109,12 +119,18 @@ json to_json(const FrameOfData& f) {
   for (const auto& a : f.assets) {
     json bodies = json::array();
     for (const auto& rb : a.rigid_bodies) {
-      bodies.push_back({{"id", rb.id}, {"position", vec(rb.position)}, {"orientation", quat(rb.orientation)},
-                        {"mean_error", rb.mean_error}, {"params", rb.params}});
+      bodies.push_back({{"id", rb.id},
+                        {"position", vec(rb.position)},
+                        {"orientation", quat(rb.orientation)},
+                        {"mean_error", rb.mean_error},
+                        {"params", rb.params}});
     }
     json markers = json::array();
     for (const auto& m : a.markers) {
-      markers.push_back({{"id", m.id}, {"position", vec(m.position)}, {"size", m.size}, {"params", m.params},
+      markers.push_back({{"id", m.id},
+                         {"position", vec(m.position)},
+                         {"size", m.size},
+                         {"params", m.params},
                          {"residual", m.residual}});
     }
     assets.push_back({{"id", a.id}, {"rigid_bodies", bodies}, {"markers", markers}});
@@ -178,17 +194,29 @@ json to_json(const ModelDef& d) {
             }
             a.push_back({{"type", "skeleton"}, {"name", x.name}, {"id", x.id}, {"bones", bones}});
           } else if constexpr (std::is_same_v<T, ForcePlateDescription>) {
-            a.push_back({{"type", "force_plate"}, {"id", x.id}, {"serial_number", x.serial_number},
-                         {"width", x.width}, {"length", x.length}, {"origin", vec(x.origin)},
-                         {"calibration_matrix", x.calibration_matrix}, {"corners", x.corners},
-                         {"plate_type", x.plate_type}, {"channel_data_type", x.channel_data_type},
+            a.push_back({{"type", "force_plate"},
+                         {"id", x.id},
+                         {"serial_number", x.serial_number},
+                         {"width", x.width},
+                         {"length", x.length},
+                         {"origin", vec(x.origin)},
+                         {"calibration_matrix", x.calibration_matrix},
+                         {"corners", x.corners},
+                         {"plate_type", x.plate_type},
+                         {"channel_data_type", x.channel_data_type},
                          {"channels", x.channel_names}});
           } else if constexpr (std::is_same_v<T, DeviceDescription>) {
-            a.push_back({{"type", "device"}, {"id", x.id}, {"name", x.name}, {"serial_number", x.serial_number},
-                         {"device_type", x.device_type}, {"channel_data_type", x.channel_data_type},
+            a.push_back({{"type", "device"},
+                         {"id", x.id},
+                         {"name", x.name},
+                         {"serial_number", x.serial_number},
+                         {"device_type", x.device_type},
+                         {"channel_data_type", x.channel_data_type},
                          {"channels", x.channel_names}});
           } else if constexpr (std::is_same_v<T, CameraDescription>) {
-            a.push_back({{"type", "camera"}, {"name", x.name}, {"position", vec(x.position)},
+            a.push_back({{"type", "camera"},
+                         {"name", x.name},
+                         {"position", vec(x.position)},
                          {"orientation", quat(x.orientation)}});
           } else if constexpr (std::is_same_v<T, AssetDescription>) {
             json bodies = json::array();
@@ -197,13 +225,21 @@ json to_json(const ModelDef& d) {
             }
             json markers = json::array();
             for (const auto& m : x.markers) {
-              markers.push_back({{"name", m.name}, {"id", m.id}, {"position", vec(m.position)}, {"size", m.size},
+              markers.push_back({{"name", m.name},
+                                 {"id", m.id},
+                                 {"position", vec(m.position)},
+                                 {"size", m.size},
                                  {"params", m.params}});
             }
-            a.push_back({{"type", "asset"}, {"name", x.name}, {"asset_type", x.type}, {"id", x.id},
-                         {"rigid_bodies", bodies}, {"markers", markers}});
+            a.push_back({{"type", "asset"},
+                         {"name", x.name},
+                         {"asset_type", x.type},
+                         {"id", x.id},
+                         {"rigid_bodies", bodies},
+                         {"markers", markers}});
           } else {
-            a.push_back({{"type", "unknown"}, {"type_id", x.type}, {"size", x.size}, {"offset", x.offset}});
+            a.push_back(
+                {{"type", "unknown"}, {"type_id", x.type}, {"size", x.size}, {"offset", x.offset}});
           }
         },
         ds);
@@ -212,8 +248,12 @@ json to_json(const ModelDef& d) {
 }
 
 json to_json(const ParseError& e) {
-  return {{"kind", std::string(to_string(e.kind))}, {"field", e.field}, {"index", e.index},
-          {"offset", e.offset}, {"detail", e.detail}, {"message", e.message()}};
+  return {{"kind", std::string(to_string(e.kind))},
+          {"field", e.field},
+          {"index", e.index},
+          {"offset", e.offset},
+          {"detail", e.detail},
+          {"message", e.message()}};
 }
 
 json to_json(const RigidBodySample& s, std::chrono::steady_clock::time_point epoch) {
@@ -264,8 +304,9 @@ json PacketDumper::dump(std::span<const std::uint8_t> d, const std::string& sour
       const auto v = version();
       if (!v) {
         ++errors_;
-        j["error"] = {{"kind", "unknown_version"},
-                      {"message", "no SERVERINFO seen yet and no --version given: cannot choose a layout"}};
+        j["error"] = {
+            {"kind", "unknown_version"},
+            {"message", "no SERVERINFO seen yet and no --version given: cannot choose a layout"}};
         return j;
       }
       j["natnet_version"] = v->to_string();
@@ -286,8 +327,10 @@ json PacketDumper::dump(std::span<const std::uint8_t> d, const std::string& sour
     }
     case MessageId::connect:
       if (payload.size() >= 264) {
-        j["connect"] = {{"client_name", c_text(payload.first(256))},
-                        {"natnet_version", Version{payload[260], payload[261], payload[262], payload[263]}.to_string()}};
+        j["connect"] = {
+            {"client_name", c_text(payload.first(256))},
+            {"natnet_version",
+             Version{payload[260], payload[261], payload[262], payload[263]}.to_string()}};
       } else {
         j["connect"] = {{"payload", hex(payload)}};
       }
@@ -313,6 +356,8 @@ json PacketDumper::dump(std::span<const std::uint8_t> d, const std::string& sour
   }
 }
 
-std::string line(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::replace); }
+std::string line(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
 
 }  // namespace hoverlink::natnet::tool

@@ -25,7 +25,8 @@ nlohmann::json to_json(const RigidBodySample& s, std::chrono::steady_clock::time
 // decoded content under the message's name, or "error" when it could not be decoded.
 class PacketDumper {
  public:
-  PacketDumper(std::optional<Version> forced, DecodeOptions options) : forced_(forced), options_(options) {}
+  PacketDumper(std::optional<Version> forced, DecodeOptions options)
+      : forced_(forced), options_(options) {}
   nlohmann::json dump(std::span<const std::uint8_t> datagram, const std::string& source);
   [[nodiscard]] std::size_t errors() const { return errors_; }
   [[nodiscard]] std::optional<Version> version() const { return forced_ ? forced_ : seen_; }

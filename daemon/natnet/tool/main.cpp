@@ -13,12 +13,12 @@
 #include <iostream>
 #include <iterator>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "natnet/client.hpp"
 #include "natnet/emulator.hpp"
@@ -48,7 +48,8 @@ std::optional<Version> parse_version_option(const std::string& text) {
   }
   auto v = Version::parse(text);
   if (!v || !v->supported()) {
-    throw CLI::ValidationError("--version", "\"" + text + "\" is not a supported NatNet version (2.5 to 4.x)");
+    throw CLI::ValidationError("--version",
+                               "\"" + text + "\" is not a supported NatNet version (2.5 to 4.x)");
   }
   return v;
 }
@@ -60,7 +61,8 @@ void setup_logging(bool verbose) {
   spdlog::set_default_logger(logger);
 }
 
-int dump_files(const std::vector<std::string>& files, std::optional<Version> version, bool lenient) {
+int dump_files(const std::vector<std::string>& files, std::optional<Version> version,
+               bool lenient) {
   tool::PacketDumper dumper(version, DecodeOptions{!lenient});
   int failures = 0;
   for (const auto& f : files) {
@@ -70,7 +72,8 @@ int dump_files(const std::vector<std::string>& files, std::optional<Version> ver
       ++failures;
       continue;
     }
-    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                          std::istreambuf_iterator<char>());
     emit(dumper.dump(bytes, f));
   }
   return failures + static_cast<int>(dumper.errors()) == 0 ? 0 : 1;
@@ -94,7 +97,8 @@ int dump_pcap(const std::string& path, std::optional<Version> version, bool leni
       },
       [&](const tool::CaptureProblem& p) {
         ++problems;
-        emit_error(p.kind, p.message, {{"source", path}, {"capture_frame", p.frame_index}, {"time", p.time_s}});
+        emit_error(p.kind, p.message,
+                   {{"source", path}, {"capture_frame", p.frame_index}, {"time", p.time_s}});
       },
       error);
   if (!ok) {
@@ -126,14 +130,16 @@ void run_until_signal_or(asio::io_context& io, double duration_s) {
   io.run();
 }
 
-int serve(EmulatorConfig config, const std::vector<std::string>& bodies, double duration_s, std::string motion) {
+int serve(EmulatorConfig config, const std::vector<std::string>& bodies, double duration_s,
+          std::string motion) {
   asio::io_context io;
   Emulator emulator(io, config);
   std::vector<BodyArg> parsed;
   for (const auto& b : bodies) {
     const auto colon = b.find(':');
     try {
-      parsed.push_back({std::stoi(b.substr(0, colon)), colon == std::string::npos ? "body" + b : b.substr(colon + 1)});
+      parsed.push_back({std::stoi(b.substr(0, colon)),
+                        colon == std::string::npos ? "body" + b : b.substr(colon + 1)});
     } catch (const std::exception&) {
       emit_error("usage", "--body takes ID:NAME, e.g. 1:quad; got \"" + b + "\"");
       return 2;
@@ -158,7 +164,8 @@ int serve(EmulatorConfig config, const std::vector<std::string>& bodies, double 
       const Vec3f p{moving ? static_cast<float>(0.5 * std::cos(phase)) : 0.0F, 1.0F,
                     moving ? static_cast<float>(0.5 * std::sin(phase)) : 0.0F};
       const double yaw = moving ? -phase : 0.0;
-      const Quatf q{0, static_cast<float>(std::sin(yaw / 2)), 0, static_cast<float>(std::cos(yaw / 2))};
+      const Quatf q{0, static_cast<float>(std::sin(yaw / 2)), 0,
+                    static_cast<float>(std::cos(yaw / 2))};
       emulator.set_rigid_body(parsed[i].id, p, q, true);
     }
     pose_timer.expires_after(std::chrono::milliseconds(5));
@@ -172,8 +179,12 @@ int serve(EmulatorConfig config, const std::vector<std::string>& bodies, double 
   run_until_signal_or(io, duration_s);
   const auto& c = emulator.counters();
   emit({{"emulator",
-         {{"frames_sent", c.frames_sent}, {"connects", c.connects}, {"model_def_requests", c.model_def_requests},
-          {"keepalives", c.keepalives}, {"echoes", c.echoes}, {"unrecognized", c.unrecognized},
+         {{"frames_sent", c.frames_sent},
+          {"connects", c.connects},
+          {"model_def_requests", c.model_def_requests},
+          {"keepalives", c.keepalives},
+          {"echoes", c.echoes},
+          {"unrecognized", c.unrecognized},
           {"send_errors", c.send_errors}}}});
   return 0;
 }
@@ -187,7 +198,11 @@ json stats_json(const Client& client) {
     }
   }
   auto lat = [](const LatencyStats& s) {
-    return json{{"count", s.count}, {"mean_s", s.mean}, {"min_s", s.min}, {"max_s", s.max}, {"stddev_s", s.stddev()}};
+    return json{{"count", s.count},
+                {"mean_s", s.mean},
+                {"min_s", s.min},
+                {"max_s", s.max},
+                {"stddev_s", s.stddev()}};
   };
   return {{"stats",
            {{"state", to_string(client.state())},
@@ -228,21 +243,27 @@ int listen(ClientConfig config, std::uint64_t count, double duration_s) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"NatNet (OptiTrack Motive) tools: decode datagrams and captures, emulate Motive, listen to a server"};
+  CLI::App app{
+      "NatNet (OptiTrack Motive) tools: decode datagrams and captures, emulate Motive, listen to a "
+      "server"};
   app.require_subcommand(1);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose, "debug logging on stderr");
 
-  auto* dump = app.add_subcommand("dump", "decode raw datagram files or a pcap/pcapng capture into JSON lines");
+  auto* dump = app.add_subcommand(
+      "dump", "decode raw datagram files or a pcap/pcapng capture into JSON lines");
   std::vector<std::string> files;
   std::string pcap;
   std::string dump_version;
   bool lenient = false;
   std::vector<std::uint16_t> ports = {1510, 1511};
-  dump->add_option("files", files, "files each holding one datagram (from the 4-byte NatNet header on)");
+  dump->add_option("files", files,
+                   "files each holding one datagram (from the 4-byte NatNet header on)");
   dump->add_option("--pcap", pcap, "a pcap or pcapng capture of Motive traffic");
-  dump->add_option("--version", dump_version, "NatNet version to decode with (default: from SERVERINFO)");
-  dump->add_option("--port", ports, "UDP ports that carry NatNet in the capture (default 1510 1511)");
+  dump->add_option("--version", dump_version,
+                   "NatNet version to decode with (default: from SERVERINFO)");
+  dump->add_option("--port", ports,
+                   "UDP ports that carry NatNet in the capture (default 1510 1511)");
   dump->add_flag("--lenient", lenient, "accept bytes left over and mis-sized 4.1 sections");
 
   auto* serve_cmd = app.add_subcommand("serve", "run the Motive emulator");
@@ -252,19 +273,30 @@ int main(int argc, char** argv) {
   std::vector<std::string> bodies;
   double serve_duration = 0;
   std::string motion = "circle";
-  serve_cmd->add_option("--version", serve_version, "NatNet bitstream version to stream")->capture_default_str();
-  serve_cmd->add_option("--rate", ec.rate_hz, "frames per second")->capture_default_str()->check(CLI::Range(0.1, 2000.0));
-  serve_cmd->add_flag("--unicast", serve_unicast, "unicast to connected clients instead of multicast");
-  serve_cmd->add_option("--address", ec.address, "address of the command socket")->capture_default_str();
+  serve_cmd->add_option("--version", serve_version, "NatNet bitstream version to stream")
+      ->capture_default_str();
+  serve_cmd->add_option("--rate", ec.rate_hz, "frames per second")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 2000.0));
+  serve_cmd->add_flag("--unicast", serve_unicast,
+                      "unicast to connected clients instead of multicast");
+  serve_cmd->add_option("--address", ec.address, "address of the command socket")
+      ->capture_default_str();
   serve_cmd->add_option("--command-port", ec.command_port, "command port")->capture_default_str();
-  serve_cmd->add_option("--data-port", ec.data_port, "data port (multicast)")->capture_default_str();
+  serve_cmd->add_option("--data-port", ec.data_port, "data port (multicast)")
+      ->capture_default_str();
   serve_cmd->add_option("--group", ec.multicast_group, "multicast group")->capture_default_str();
-  serve_cmd->add_option("--interface", ec.multicast_interface, "multicast interface, address or name (default: --address)");
+  serve_cmd->add_option("--interface", ec.multicast_interface,
+                        "multicast interface, address or name (default: --address)");
   serve_cmd->add_option("--body", bodies, "rigid body ID:NAME (repeatable; default 1:quad)");
-  serve_cmd->add_option("--motion", motion, "circle or still")->capture_default_str()->check(CLI::IsMember({"circle", "still"}));
-  serve_cmd->add_option("--duration", serve_duration, "stop after this many seconds (0: until Ctrl-C)");
+  serve_cmd->add_option("--motion", motion, "circle or still")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"circle", "still"}));
+  serve_cmd->add_option("--duration", serve_duration,
+                        "stop after this many seconds (0: until Ctrl-C)");
 
-  auto* listen_cmd = app.add_subcommand("listen", "connect to a NatNet server and print rigid-body samples");
+  auto* listen_cmd =
+      app.add_subcommand("listen", "connect to a NatNet server and print rigid-body samples");
   ClientConfig cc;
   std::string config_file;
   bool listen_unicast = false;
@@ -272,18 +304,24 @@ int main(int argc, char** argv) {
   std::uint64_t count = 0;
   double listen_duration = 0;
   bool listen_lenient = false;
-  listen_cmd->add_option("--config", config_file, "a JSON file whose \"mocap\" section configures the client");
+  listen_cmd->add_option("--config", config_file,
+                         "a JSON file whose \"mocap\" section configures the client");
   listen_cmd->add_option("--server", cc.server_address, "Motive's address")->capture_default_str();
   listen_cmd->add_option("--interface", cc.local_interface, "local interface, address or name");
-  listen_cmd->add_flag("--unicast", listen_unicast, "unicast with keep-alives instead of multicast");
-  listen_cmd->add_option("--command-port", cc.command_port, "server command port")->capture_default_str();
+  listen_cmd->add_flag("--unicast", listen_unicast,
+                       "unicast with keep-alives instead of multicast");
+  listen_cmd->add_option("--command-port", cc.command_port, "server command port")
+      ->capture_default_str();
   listen_cmd->add_option("--data-port", cc.data_port, "data port")->capture_default_str();
   listen_cmd->add_option("--group", cc.multicast_group, "multicast group")->capture_default_str();
-  listen_cmd->add_option("--rigid-body", cc.rigid_body_name, "only this rigid body (name from MODELDEF)");
-  listen_cmd->add_option("--version", listen_version, "decode as this NatNet version (default: from SERVERINFO)");
+  listen_cmd->add_option("--rigid-body", cc.rigid_body_name,
+                         "only this rigid body (name from MODELDEF)");
+  listen_cmd->add_option("--version", listen_version,
+                         "decode as this NatNet version (default: from SERVERINFO)");
   listen_cmd->add_option("--count", count, "stop after this many samples");
   listen_cmd->add_option("--duration", listen_duration, "stop after this many seconds");
-  listen_cmd->add_flag("--lenient", listen_lenient, "accept bytes left over and mis-sized 4.1 sections");
+  listen_cmd->add_flag("--lenient", listen_lenient,
+                       "accept bytes left over and mis-sized 4.1 sections");
 
   try {
     app.parse(argc, argv);

@@ -11,32 +11,34 @@ namespace hoverlink::natnet::tool {
 namespace {
 
 // Link types by value (pcap/dlt.h), so that DLT_* differences between platforms do not matter.
-constexpr int kNull = 0;           // BSD loopback: 4-byte address family, host byte order
+constexpr int kNull = 0;  // BSD loopback: 4-byte address family, host byte order
 constexpr int kEthernet = 1;
-constexpr int kRaw12 = 12;         // DLT_RAW on most platforms
-constexpr int kRaw14 = 14;         // DLT_RAW on OpenBSD
-constexpr int kRaw = 101;          // LINKTYPE_RAW
-constexpr int kLoop = 108;         // OpenBSD loopback: family in network byte order
+constexpr int kRaw12 = 12;  // DLT_RAW on most platforms
+constexpr int kRaw14 = 14;  // DLT_RAW on OpenBSD
+constexpr int kRaw = 101;   // LINKTYPE_RAW
+constexpr int kLoop = 108;  // OpenBSD loopback: family in network byte order
 constexpr int kLinuxSll = 113;
 constexpr int kIpv4 = 228;
 constexpr int kLinuxSll2 = 276;
 
-std::uint16_t be16(const std::uint8_t* p) { return static_cast<std::uint16_t>((p[0] << 8) | p[1]); }
+std::uint16_t be16(const std::uint8_t* p) {
+  return static_cast<std::uint16_t>((p[0] << 8) | p[1]);
+}
 std::uint32_t be32(const std::uint8_t* p) {
   return (static_cast<std::uint32_t>(p[0]) << 24) | (static_cast<std::uint32_t>(p[1]) << 16) |
          (static_cast<std::uint32_t>(p[2]) << 8) | p[3];
 }
 
 std::string ip_string(std::uint32_t a) {
-  return std::to_string(a >> 24) + "." + std::to_string((a >> 16) & 0xFF) + "." + std::to_string((a >> 8) & 0xFF) +
-         "." + std::to_string(a & 0xFF);
+  return std::to_string(a >> 24) + "." + std::to_string((a >> 16) & 0xFF) + "." +
+         std::to_string((a >> 8) & 0xFF) + "." + std::to_string(a & 0xFF);
 }
 
 }  // namespace
 
-Reassembler::Result Reassembler::add(std::uint32_t src, std::uint32_t dst, std::uint16_t id, std::uint8_t protocol,
-                                     std::size_t offset, bool more, std::span<const std::uint8_t> data,
-                                     double time_s) {
+Reassembler::Result Reassembler::add(std::uint32_t src, std::uint32_t dst, std::uint16_t id,
+                                     std::uint8_t protocol, std::size_t offset, bool more,
+                                     std::span<const std::uint8_t> data, double time_s) {
   Result r;
   const std::size_t end = offset + data.size();
   if (end > 65535 - 20) {
@@ -99,8 +101,8 @@ std::vector<std::string> Reassembler::expire(double now_s, bool all) {
   std::vector<std::string> gone;
   for (auto it = pending_.begin(); it != pending_.end();) {
     if (all || now_s - it->second.first_s > 30.0) {
-      gone.push_back("incomplete fragmented datagram from " + ip_string(std::get<0>(it->first)) + " (IP id " +
-                     std::to_string(std::get<2>(it->first)) + ") dropped");
+      gone.push_back("incomplete fragmented datagram from " + ip_string(std::get<0>(it->first)) +
+                     " (IP id " + std::to_string(std::get<2>(it->first)) + ") dropped");
       it = pending_.erase(it);
     } else {
       ++it;
@@ -111,7 +113,14 @@ std::vector<std::string> Reassembler::expire(double now_s, bool all) {
 
 bool LinkDecoder::supported(int dlt) {
   switch (dlt) {
-    case kNull: case kEthernet: case kRaw12: case kRaw14: case kRaw: case kLoop: case kLinuxSll: case kIpv4:
+    case kNull:
+    case kEthernet:
+    case kRaw12:
+    case kRaw14:
+    case kRaw:
+    case kLoop:
+    case kLinuxSll:
+    case kIpv4:
     case kLinuxSll2:
       return true;
     default:
@@ -119,14 +128,16 @@ bool LinkDecoder::supported(int dlt) {
   }
 }
 
-void LinkDecoder::frame(std::size_t index, double time_s, std::span<const std::uint8_t> b, std::size_t original_length,
+void LinkDecoder::frame(std::size_t index, double time_s, std::span<const std::uint8_t> b,
+                        std::size_t original_length,
                         const std::function<void(const Datagram&)>& on_datagram,
                         const std::function<void(const CaptureProblem&)>& on_problem) {
   auto problem = [&](const char* kind, std::string message) {
     on_problem(CaptureProblem{index, time_s, kind, std::move(message)});
   };
   if (b.size() < original_length) {
-    problem("truncated", "captured " + std::to_string(b.size()) + " of " + std::to_string(original_length) +
+    problem("truncated", "captured " + std::to_string(b.size()) + " of " +
+                             std::to_string(original_length) +
                              " bytes (capture snap length too small)");
     return;
   }
@@ -178,7 +189,9 @@ void LinkDecoder::frame(std::size_t index, double time_s, std::span<const std::u
         }
       }
       // AF_INET is 2 everywhere; AF_INET6 is 10 (Linux), 24, 28 or 30 (the BSDs, macOS).
-      ethertype = family == 2 ? 0x0800 : (family == 10 || family == 24 || family == 28 || family == 30) ? 0x86DD : 0;
+      ethertype = family == 2                                                      ? 0x0800
+                  : (family == 10 || family == 24 || family == 28 || family == 30) ? 0x86DD
+                                                                                   : 0;
       off = 4;
       break;
     }
@@ -216,8 +229,9 @@ void LinkDecoder::ipv4(std::size_t index, double time_s, std::span<const std::ui
   const std::size_t ihl = static_cast<std::size_t>(ip[0] & 0x0F) * 4;
   const std::size_t total = be16(ip.data() + 2);
   if (ihl < 20 || total < ihl || total > ip.size()) {
-    problem("ip_header", "IPv4 header length " + std::to_string(ihl) + " / total length " + std::to_string(total) +
-                             " do not fit the " + std::to_string(ip.size()) + " captured bytes");
+    problem("ip_header", "IPv4 header length " + std::to_string(ihl) + " / total length " +
+                             std::to_string(total) + " do not fit the " +
+                             std::to_string(ip.size()) + " captured bytes");
     return;
   }
   if (ip[9] != 17) {
@@ -251,13 +265,14 @@ void LinkDecoder::ipv4(std::size_t index, double time_s, std::span<const std::ui
   const std::uint16_t dport = be16(udp.data() + 2);
   const std::size_t ulen = be16(udp.data() + 4);
   if (ulen < 8 || ulen > udp.size()) {
-    problem("udp_header", "UDP length " + std::to_string(ulen) + " does not fit the " + std::to_string(udp.size()) +
-                              " bytes of the IP payload");
+    problem("udp_header", "UDP length " + std::to_string(ulen) + " does not fit the " +
+                              std::to_string(udp.size()) + " bytes of the IP payload");
     return;
   }
   if (!options_.ports.empty() &&
-      std::find_if(options_.ports.begin(), options_.ports.end(),
-                   [&](std::uint16_t p) { return p == sport || p == dport; }) == options_.ports.end()) {
+      std::find_if(options_.ports.begin(), options_.ports.end(), [&](std::uint16_t p) {
+        return p == sport || p == dport;
+      }) == options_.ports.end()) {
     ++ignored_;
     return;
   }
@@ -280,10 +295,12 @@ void LinkDecoder::finish(const std::function<void(const CaptureProblem&)>& on_pr
 
 bool read_capture(const std::string& path, const CaptureOptions& options,
                   const std::function<void(const Datagram&)>& on_datagram,
-                  const std::function<void(const CaptureProblem&)>& on_problem, std::string& error) {
+                  const std::function<void(const CaptureProblem&)>& on_problem,
+                  std::string& error) {
   char errbuf[PCAP_ERRBUF_SIZE] = {};
   // Nanosecond timestamps where the file has them (pcapng and nanosecond pcap).
-  pcap_t* raw = pcap_open_offline_with_tstamp_precision(path.c_str(), PCAP_TSTAMP_PRECISION_NANO, errbuf);
+  pcap_t* raw =
+      pcap_open_offline_with_tstamp_precision(path.c_str(), PCAP_TSTAMP_PRECISION_NANO, errbuf);
   if (raw == nullptr) {
     error = errbuf;
     return false;
@@ -303,12 +320,15 @@ bool read_capture(const std::string& path, const CaptureOptions& options,
   int rc = 0;
   while ((rc = pcap_next_ex(raw, &header, &data)) == 1) {
     ++index;
-    const double t = static_cast<double>(header->ts.tv_sec) + static_cast<double>(header->ts.tv_usec) * 1e-9;
-    decoder.frame(index, t, std::span<const std::uint8_t>(data, header->caplen), header->len, on_datagram, on_problem);
+    const double t =
+        static_cast<double>(header->ts.tv_sec) + static_cast<double>(header->ts.tv_usec) * 1e-9;
+    decoder.frame(index, t, std::span<const std::uint8_t>(data, header->caplen), header->len,
+                  on_datagram, on_problem);
   }
   decoder.finish(on_problem);
   if (rc == -1) {
-    on_problem(CaptureProblem{index + 1, 0, "file", std::string("capture file damaged: ") + pcap_geterr(raw)});
+    on_problem(CaptureProblem{index + 1, 0, "file",
+                              std::string("capture file damaged: ") + pcap_geterr(raw)});
   }
   return true;
 }

@@ -27,12 +27,14 @@ struct Datagram {
 struct CaptureProblem {
   std::size_t frame_index = 0;
   double time_s = 0;
-  std::string kind;  // "link_type", "truncated", "not_ipv4", "ip_header", "fragment", "udp_header", ...
+  std::string
+      kind;  // "link_type", "truncated", "not_ipv4", "ip_header", "fragment", "udp_header", ...
   std::string message;
 };
 
 struct CaptureOptions {
-  std::vector<std::uint16_t> ports = {1510, 1511};  // either port matches; empty = every UDP datagram
+  std::vector<std::uint16_t> ports = {1510,
+                                      1511};  // either port matches; empty = every UDP datagram
 };
 
 // IPv4 reassembly of fragmented UDP datagrams (RFC 791 offsets; overlaps rejected). Bounded:
@@ -66,8 +68,8 @@ class Reassembler {
 class LinkDecoder {
  public:
   LinkDecoder(int dlt, CaptureOptions options) : dlt_(dlt), options_(std::move(options)) {}
-  void frame(std::size_t index, double time_s, std::span<const std::uint8_t> bytes, std::size_t original_length,
-             const std::function<void(const Datagram&)>& on_datagram,
+  void frame(std::size_t index, double time_s, std::span<const std::uint8_t> bytes,
+             std::size_t original_length, const std::function<void(const Datagram&)>& on_datagram,
              const std::function<void(const CaptureProblem&)>& on_problem);
   void finish(const std::function<void(const CaptureProblem&)>& on_problem);
   [[nodiscard]] std::size_t ignored() const { return ignored_; }

@@ -13,18 +13,18 @@
 // Configuration directory: --config-dir, else $HOVERLINK_CONFIG_DIR, else ./config when it has
 // sim.json, else the source tree's config/ (compiled in).
 #include <csignal>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <iostream>
 #include <random>
 
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 #include <CLI/CLI.hpp>
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
-#include <spdlog/sinks/stdout_color_sinks.h>
-#include <spdlog/spdlog.h>
 
 #include "hoverlink/protocol.hpp"
 #include "link/ground_link.hpp"
@@ -175,8 +175,10 @@ int command_loopback(const LoopbackOptions& o) {
   if (!o.scenario.empty()) {
     scenario = load_scenario(resolve_scenario_path(o.scenario, config_dir));
     if (!scenario.actions.empty()) {
-      spdlog::info("scenario {}: its {} operator actions are ignored in loopback (the daemon's "
-                   "operator flies)", scenario.name, scenario.actions.size());
+      spdlog::info(
+          "scenario {}: its {} operator actions are ignored in loopback (the daemon's "
+          "operator flies)",
+          scenario.name, scenario.actions.size());
     }
   }
   RunOverrides overrides;
@@ -194,9 +196,9 @@ int command_loopback(const LoopbackOptions& o) {
   spdlog::info("loopback: vehicle {} (seed {}), pty {} -> {}, NatNet {} {}:{} (data {}), link {}",
                setup.vehicle.name, setup.sim.seed, config.pty_link, sim.pty_slave_path(),
                config.natnet.version.to_string(), config.natnet.address, sim.natnet_command_port(),
-               config.natnet.multicast ? config.natnet.multicast_group + ":" +
-                                             std::to_string(config.natnet.data_port)
-                                       : std::string("unicast"),
+               config.natnet.multicast
+                   ? config.natnet.multicast_group + ":" + std::to_string(config.natnet.data_port)
+                   : std::string("unicast"),
                config.insecure ? "INSECURE (no key)" : "authenticated");
   std::cout << sim.ready_line() << std::endl;
 
@@ -236,13 +238,15 @@ int command_loopback(const LoopbackOptions& o) {
 
 int main(int argc, char** argv) {
   setup_logging();
-  CLI::App app{"hoverlink-sim: the vehicle simulator (batch on a virtual clock, or loopback in "
-               "real time)"};
+  CLI::App app{
+      "hoverlink-sim: the vehicle simulator (batch on a virtual clock, or loopback in "
+      "real time)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string(HOVERLINK_VERSION));
 
   BatchOptions b;
-  auto* batch = app.add_subcommand("batch", "run a scenario on the virtual clock and write its log");
+  auto* batch =
+      app.add_subcommand("batch", "run a scenario on the virtual clock and write its log");
   batch->add_option("scenario", b.scenario, "scenario file, or a name in <config-dir>/scenarios")
       ->required();
   batch->add_option("--controller", b.controller, "override the scenario's controller")
@@ -252,14 +256,18 @@ int main(int argc, char** argv) {
   batch->add_option("--seed", b.seed, "override the scenario's seed");
   batch->add_option("--out", b.out, "directory for the log (default sim-out)");
   batch->add_flag("--no-log", b.no_log, "write no log");
-  batch->add_option("--config-dir", b.config_dir, "directory with vehicle.json, sim.json, control.json");
+  batch->add_option("--config-dir", b.config_dir,
+                    "directory with vehicle.json, sim.json, control.json");
   batch->add_flag("--json", b.json, "print the summary as JSON");
   batch->add_flag("--events", b.events, "print the events (mode changes, operator actions, ...)");
 
   LoopbackOptions l;
-  auto* loop = app.add_subcommand("loopback", "run the vehicle in real time behind NatNet and a pty");
-  loop->add_option("--config", l.config, "loopback config (default <config-dir>/loopback-sim.json)");
-  loop->add_option("--config-dir", l.config_dir, "directory with vehicle.json, sim.json, scenarios/");
+  auto* loop =
+      app.add_subcommand("loopback", "run the vehicle in real time behind NatNet and a pty");
+  loop->add_option("--config", l.config,
+                   "loopback config (default <config-dir>/loopback-sim.json)");
+  loop->add_option("--config-dir", l.config_dir,
+                   "directory with vehicle.json, sim.json, scenarios/");
   loop->add_option("--scenario", l.scenario, "scenario whose sim patch and faults apply");
   loop->add_option("--pty", l.pty, "symlink to publish the pty slave at");
   loop->add_option("--natnet-address", l.natnet_address, "emulator address (default 127.0.0.1)");

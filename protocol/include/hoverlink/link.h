@@ -82,8 +82,8 @@ typedef struct {
 } hl_link;
 
 typedef enum {
-  HL_RX_NONE = 0,      /* no frame completed by this byte */
-  HL_RX_OK = 1,        /* a frame was accepted: see hl_rx_frame */
+  HL_RX_NONE = 0, /* no frame completed by this byte */
+  HL_RX_OK = 1,   /* a frame was accepted: see hl_rx_frame */
   HL_RX_FRAMING = -1,
   HL_RX_OVERSIZE = -2,
   HL_RX_CRC = -3,
@@ -100,7 +100,7 @@ typedef struct {
   uint32_t counter;       /* reconstructed full counter */
   const uint8_t* payload; /* points into the link's buffer, valid until the next byte */
   size_t payload_len;
-  int session_started;    /* vehicle: this SYNC started a new session */
+  int session_started; /* vehicle: this SYNC started a new session */
 } hl_rx_frame;
 /* hl_rx_frame is filled for HL_RX_OK, and also for HL_RX_INVALID_PAYLOAD (diagnostics only:
  * such a payload must not be acted on). For every other verdict it is left untouched. A null

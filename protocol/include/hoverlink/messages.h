@@ -70,12 +70,12 @@ typedef enum {
 int hl_payload_size(uint8_t type);
 
 /* ---- scaled integer encodings (SPEC §5) --------------------------------------------------- */
-#define HL_THRUST_LSB_N 0.001f     /* uint16: 0 .. 65.535 N */
-#define HL_TORQUE_LSB 0.002f       /* int16: +-65.534 rad/s^2 (paper's normalised torque) */
-#define HL_ANGLE_LSB_RAD 0.0001f   /* int16: +-3.2767 rad */
-#define HL_RATE_LSB_RAD_S 0.001f   /* int16: +-32.767 rad/s */
-#define HL_PWM_LSB_US 1.0f         /* uint16: 0 .. 65535 us */
-#define HL_BATTERY_LSB_V 0.001f    /* uint16: 0 .. 65.535 V */
+#define HL_THRUST_LSB_N 0.001f   /* uint16: 0 .. 65.535 N */
+#define HL_TORQUE_LSB 0.002f     /* int16: +-65.534 rad/s^2 (paper's normalised torque) */
+#define HL_ANGLE_LSB_RAD 0.0001f /* int16: +-3.2767 rad */
+#define HL_RATE_LSB_RAD_S 0.001f /* int16: +-32.767 rad/s */
+#define HL_PWM_LSB_US 1.0f       /* uint16: 0 .. 65535 us */
+#define HL_BATTERY_LSB_V 0.001f  /* uint16: 0 .. 65.535 V */
 /* int16 fields never carry -32768: encoders saturate to +-32767 and decoders refuse it. */
 #define HL_INT16_RESERVED (-32768)
 
@@ -148,7 +148,7 @@ hl_status hl_params_ack_unpack(const uint8_t in[HL_PARAMS_ACK_PAYLOAD], hl_param
 /* ---- TELEMETRY (downlink, at the configured rate) ----------------------------------------- */
 typedef enum {
   HL_SHIM_DISARMED = 0,
-  HL_SHIM_ARMED = 1,    /* motors at idle, waiting for thrust */
+  HL_SHIM_ARMED = 1, /* motors at idle, waiting for thrust */
   HL_SHIM_FLYING = 2,
   HL_SHIM_FAILSAFE = 3, /* link lost: level and descend */
   HL_SHIM_LANDED = 4    /* touched down or cut off; motors off until disarm + re-arm */
@@ -160,14 +160,14 @@ typedef enum {
   HL_REASON_BOOT = 1,
   HL_REASON_ARM_COMMAND = 2,
   HL_REASON_DISARM_COMMAND = 3,
-  HL_REASON_THRUST = 4,        /* thrust above idle: ARMED -> FLYING */
+  HL_REASON_THRUST = 4, /* thrust above idle: ARMED -> FLYING */
   HL_REASON_LINK_LOST = 5,
   HL_REASON_CUTOFF_TIMEOUT = 6,
   HL_REASON_TOUCHDOWN = 7,
   HL_REASON_KILL = 8,
-  HL_REASON_BAD_INPUT = 9,     /* NaN/inf/out-of-range sensor or command value */
+  HL_REASON_BAD_INPUT = 9, /* NaN/inf/out-of-range sensor or command value */
   HL_REASON_TILT_LIMIT = 10,
-  HL_REASON_NO_PARAMS = 11,    /* arming refused: no parameter set applied */
+  HL_REASON_NO_PARAMS = 11,      /* arming refused: no parameter set applied */
   HL_REASON_THRUST_NOT_ZERO = 12 /* arming refused: command thrust was not zero */
 } hl_shim_reason;
 
@@ -182,7 +182,7 @@ typedef struct {
   /* link counters of the vehicle's receiver, modulo 2^16 (modulo 2^8 for malformed): the
    * ground unwraps them by difference */
   uint16_t frames_accepted, crc_failures, auth_failures, replays, gaps;
-  uint8_t malformed; /* framing errors + oversize + malformed + invalid payload */
+  uint8_t malformed;         /* framing errors + oversize + malformed + invalid payload */
   uint8_t params_generation; /* generation of the parameter set in force, 0 = none */
 } hl_telemetry;
 

@@ -4,7 +4,8 @@
  *
  * Body frame FLU (see hoverlink/conventions.h). Motors are numbered 0..3 counter-clockwise
  * seen from above:
- *   X layout: 0 front-left (+x,+y), 1 rear-left (-x,+y), 2 rear-right (-x,-y), 3 front-right (+x,-y)
+ *   X layout: 0 front-left (+x,+y), 1 rear-left (-x,+y), 2 rear-right (-x,-y), 3 front-right
+ * (+x,-y)
  *   + layout: 0 front (+x), 1 left (+y), 2 rear (-x), 3 right (-y)
  * Motors 0 and 2 spin clockwise seen from above, 1 and 3 counter-clockwise. A rotor spinning
  * clockwise (angular velocity along -z) pushes its reaction torque onto the body along +z:

@@ -23,8 +23,8 @@ float hl_clampf(float x, float limit);
 
 /* IMU roll/pitch loop, tau_IMU = -(kp angle + kd angle'), each clamped to ATT_TAU_LIMIT.
  * angle' are the paper-angle rates (phi', theta'). out[0] = tau_phi,IMU, out[1] = tau_theta,IMU. */
-void hl_imu_attitude_loop(const float params[HL_PARAM_COUNT], float phi, float theta,
-                          float phi_dot, float theta_dot, float out[2]);
+void hl_imu_attitude_loop(const float params[HL_PARAM_COUNT], float phi, float theta, float phi_dot,
+                          float theta_dot, float out[2]);
 
 /* The yaw subsystem's OIC (facts/control.md: xi = [psi - psi_r, psi', sigma],
  * sigma(k+1) = sigma(k) + T (psi - psi_r)), run onboard at PSI_PERIOD_S from the IMU:

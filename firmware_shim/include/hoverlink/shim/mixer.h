@@ -28,10 +28,10 @@ extern "C" {
 typedef struct {
   float mix[HL_MOTOR_COUNT][4]; /* T_i = sum_j mix[i][j] w_j, w = (U, M_x, M_y, M_z) */
   float pwm_off_us, pwm_idle_us, pwm_max_us;
-  float c0, c1, c2;     /* thrust curve (N) */
-  float d_idle;         /* normalised command at idle */
-  float t_idle_n;       /* per-motor thrust at idle */
-  float t_max_n;        /* per-motor thrust at max */
+  float c0, c1, c2; /* thrust curve (N) */
+  float d_idle;     /* normalised command at idle */
+  float t_idle_n;   /* per-motor thrust at idle */
+  float t_max_n;    /* per-motor thrust at max */
   float collective_max_n;
   uint16_t pwm_off, pwm_lo, pwm_hi; /* integral pulses: off, ceil(idle), floor(max) */
 } hl_mixer;

@@ -136,20 +136,20 @@ unsigned hl_shim_config_derive(const float params[HL_PARAM_COUNT], uint8_t gener
 
 /* ---- counters: every input refused or output dropped is counted ----------------------------- */
 typedef struct {
-  uint32_t ticks;           /* control ticks run */
-  uint32_t bad_imu;         /* IMU samples refused (non-finite or implausible) */
-  uint32_t bad_radio;       /* radio readings refused (offsets taken as zero) */
-  uint32_t bad_battery;     /* battery readings refused */
-  uint32_t bad_command;     /* authentic COMMANDs refused (thrust above THRUST_MAX_N, ...) */
-  uint32_t imu_timeouts;    /* armed with no IMU sample for HL_SHIM_IMU_TIMEOUT_MS */
-  uint32_t commands;        /* COMMANDs accepted */
+  uint32_t ticks;        /* control ticks run */
+  uint32_t bad_imu;      /* IMU samples refused (non-finite or implausible) */
+  uint32_t bad_radio;    /* radio readings refused (offsets taken as zero) */
+  uint32_t bad_battery;  /* battery readings refused */
+  uint32_t bad_command;  /* authentic COMMANDs refused (thrust above THRUST_MAX_N, ...) */
+  uint32_t imu_timeouts; /* armed with no IMU sample for HL_SHIM_IMU_TIMEOUT_MS */
+  uint32_t commands;     /* COMMANDs accepted */
   uint32_t heartbeats;
-  uint32_t kills;           /* KILL flags honoured */
-  uint32_t arm_refusals;    /* arm requests refused (reason in last_fault) */
-  uint32_t sessions;        /* sessions started (accepted SYNCs) */
-  uint32_t params_pages;    /* PARAMS pages received */
-  uint32_t params_applied;  /* parameter sets applied */
-  uint32_t params_refused;  /* pages refused (OUT_OF_RANGE, BAD_PAGE, INCONSISTENT) */
+  uint32_t kills;             /* KILL flags honoured */
+  uint32_t arm_refusals;      /* arm requests refused (reason in last_fault) */
+  uint32_t sessions;          /* sessions started (accepted SYNCs) */
+  uint32_t params_pages;      /* PARAMS pages received */
+  uint32_t params_applied;    /* parameter sets applied */
+  uint32_t params_refused;    /* pages refused (OUT_OF_RANGE, BAD_PAGE, INCONSISTENT) */
   uint32_t mixer_saturations; /* ticks where the collective gave way */
   uint32_t mixer_clamps;      /* ticks with a motor clamped to idle or max */
   uint32_t nonfinite_outputs; /* ticks whose merged command was not finite: motors idle */
@@ -166,7 +166,8 @@ typedef struct {
   float battery_v;
 } hl_shim_inputs;
 
-/* ---- the whole state -------------------------------------------------------------------------- */
+/* ---- the whole state --------------------------------------------------------------------------
+ */
 typedef struct {
   hl_link link;
   hl_shim_config cfg; /* in force */
@@ -193,39 +194,39 @@ typedef struct {
   uint32_t state_since_ms;
 
   /* sensors */
-  hl_imu_sample imu;      /* last valid sample */
-  uint8_t imu_valid;      /* imu holds a valid sample */
-  float paper_rates[3];   /* phi', theta', psi' of the last valid sample */
-  float battery_v;        /* last valid reading (0 if none) */
-  uint32_t last_imu_ms;   /* arrival of the last sample, valid or not */
+  hl_imu_sample imu;    /* last valid sample */
+  uint8_t imu_valid;    /* imu holds a valid sample */
+  float paper_rates[3]; /* phi', theta', psi' of the last valid sample */
+  float battery_v;      /* last valid reading (0 if none) */
+  uint32_t last_imu_ms; /* arrival of the last sample, valid or not */
   uint32_t bad_imu_since_ms;
-  uint8_t bad_imu_run;    /* the samples since bad_imu_since_ms were all invalid */
+  uint8_t bad_imu_run; /* the samples since bad_imu_since_ms were all invalid */
   uint32_t last_tick_ms;
-  uint8_t ticked;         /* a tick has run (last_tick_ms valid) */
+  uint8_t ticked; /* a tick has run (last_tick_ms valid) */
 
   /* estimators */
-  float vz_est;       /* vertical speed (m/s), leaky integral of world vertical f - g */
-  float mass_eff_kg;  /* hover-thrust estimate / g: produced thrust per unit of specific force */
-  float fs_integral;  /* failsafe vertical loop integral (m/s^2) */
-  float fs_thrust_n;  /* failsafe collective (slew-limited) */
-  float td_excess;    /* filtered unexplained specific force (m/s^2) */
+  float vz_est;      /* vertical speed (m/s), leaky integral of world vertical f - g */
+  float mass_eff_kg; /* hover-thrust estimate / g: produced thrust per unit of specific force */
+  float fs_integral; /* failsafe vertical loop integral (m/s^2) */
+  float fs_thrust_n; /* failsafe collective (slew-limited) */
+  float td_excess;   /* filtered unexplained specific force (m/s^2) */
   uint32_t td_since_ms;
   uint8_t td_active;
   hl_yaw_oic yaw;
 
   /* output */
   uint16_t pwm[HL_MOTOR_COUNT];
-  float collective_n;   /* collective produced by the last tick (N) */
-  float tau_cmd[3];     /* merged normalised torques of the last tick (diagnostic) */
-  uint8_t pwm_dirty;    /* pwm changed outside a control tick (KILL): write it now */
+  float collective_n; /* collective produced by the last tick (N) */
+  float tau_cmd[3];   /* merged normalised torques of the last tick (diagnostic) */
+  uint8_t pwm_dirty;  /* pwm changed outside a control tick (KILL): write it now */
 
   /* transmit scheduling */
   hl_params_ack acks[HL_SHIM_ACK_QUEUE];
   uint8_t ack_count;
   uint8_t hello_pending, telemetry_pending;
   uint32_t hello_last_ms;
-  uint32_t tlm_next_us;   /* next telemetry due, microseconds modulo 2^32 */
-  uint32_t tx_tokens;     /* line budget, milli-bytes */
+  uint32_t tlm_next_us; /* next telemetry due, microseconds modulo 2^32 */
+  uint32_t tx_tokens;   /* line budget, milli-bytes */
   uint32_t tx_last_ms;
   uint8_t tx_started;
   uint8_t tx_buf[HL_MAX_WIRE_FRAME + 1u];
@@ -233,7 +234,8 @@ typedef struct {
   hl_shim_counters counters;
 } hl_shim;
 
-/* ---- the loop through the HAL ----------------------------------------------------------------- */
+/* ---- the loop through the HAL -----------------------------------------------------------------
+ */
 /* Initialises from the HAL (key, boot id, clock) and writes the motors-off pulse. */
 void hl_shim_start(hl_shim* s);
 /* One pass of the main loop: drain serial into the receiver, run a control tick if the IMU
@@ -241,7 +243,8 @@ void hl_shim_start(hl_shim* s);
  * (HELLO, PARAMS_ACK, TELEMETRY). Call it as often as possible, at least at the IMU rate. */
 void hl_shim_poll(hl_shim* s);
 
-/* ---- the pure core ------------------------------------------------------------------------------ */
+/* ---- the pure core ------------------------------------------------------------------------------
+ */
 void hl_shim_init(hl_shim* s, const uint8_t key[HL_KEY_SIZE], uint32_t boot_id, uint32_t now_ms);
 /* Feeds received serial bytes; frames are authenticated and acted on at once (PARAMS are
  * staged and applied here, between control ticks; KILL stops the motors here). */
@@ -256,14 +259,16 @@ int hl_shim_idle(hl_shim* s, uint32_t now_ms);
  * its length (0: nothing to send now). Call until it returns 0; write each frame whole. */
 size_t hl_shim_next_frame(hl_shim* s, uint32_t now_ms, size_t tx_space, uint8_t* out, size_t cap);
 
-/* ---- the message layer (what hl_shim_receive calls for each accepted frame) -------------------- */
+/* ---- the message layer (what hl_shim_receive calls for each accepted frame) --------------------
+ */
 void hl_shim_on_command(hl_shim* s, const hl_command* cmd, uint16_t seq, uint32_t now_ms);
 void hl_shim_on_heartbeat(hl_shim* s, const hl_heartbeat* hb, uint32_t now_ms);
 /* Stages one page and queues its PARAMS_ACK; returns the ACK status (hl_ack_status). */
 int hl_shim_on_params(hl_shim* s, const hl_params_page* page, uint32_t now_ms);
 void hl_shim_on_session(hl_shim* s, uint32_t now_ms);
 
-/* ---- inspection --------------------------------------------------------------------------------- */
+/* ---- inspection ---------------------------------------------------------------------------------
+ */
 hl_shim_state hl_shim_state_of(const hl_shim* s);
 /* The TELEMETRY the shim would send now. */
 void hl_shim_telemetry(const hl_shim* s, hl_telemetry* out);
