@@ -44,13 +44,14 @@ function(hoverlink_add_test name)
     PROPERTIES TIMEOUT ${arg_TIMEOUT} LABELS "${arg_LABELS}" ${serial})
 endfunction()
 
-# hoverlink_add_fuzzer(<name> SOURCES ... LIBS ... [CORPUS dir])
-# With HOVERLINK_FUZZ: a libFuzzer program that scripts/test runs for a bounded time.
+# hoverlink_add_fuzzer(<name> SOURCES ... LIBS ... [CORPUS dir] [MIN_SECONDS s])
+# With HOVERLINK_FUZZ: a libFuzzer program that scripts/test runs for a bounded time
+# (FUZZ_SECONDS, and at least MIN_SECONDS for targets that must get more).
 # Without: the same LLVMFuzzerTestOneInput linked to a small driver that replays the seed
 # corpus, registered as a ctest test, so every seed stays a regression test in every build.
 set_property(GLOBAL PROPERTY HOVERLINK_FUZZERS "")
 function(hoverlink_add_fuzzer name)
-  cmake_parse_arguments(arg "" "CORPUS" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(arg "" "CORPUS;MIN_SECONDS" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${arg_SOURCES})
   hoverlink_warnings(${name})
   target_link_libraries(${name} PRIVATE ${arg_LIBS})
@@ -58,6 +59,10 @@ function(hoverlink_add_fuzzer name)
     target_compile_options(${name} PRIVATE -fsanitize=fuzzer)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
     set_property(GLOBAL APPEND PROPERTY HOVERLINK_FUZZERS ${name})
+    if(NOT arg_MIN_SECONDS)
+      set(arg_MIN_SECONDS 0)
+    endif()
+    set_property(TARGET ${name} PROPERTY HOVERLINK_FUZZ_MIN_SECONDS ${arg_MIN_SECONDS})
     if(arg_CORPUS)
       set_property(TARGET ${name} PROPERTY HOVERLINK_CORPUS "${arg_CORPUS}")
       if(HOVERLINK_TESTS)

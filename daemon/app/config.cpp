@@ -1,5 +1,6 @@
 #include "app/config.hpp"
 
+#include <fmt/format.h>
 #include <filesystem>
 #include <vector>
 
@@ -7,6 +8,8 @@
 #include "control/config.hpp"
 #include "estimation/config.hpp"
 #include "ground/onboard_params.hpp"
+#include "hoverlink/protocol.hpp"
+#include "link/line_budget.hpp"
 
 namespace hoverlink::app {
 namespace {
@@ -17,6 +20,31 @@ constexpr int kMaxIncludeDepth = 16;
 // Files read for one config, counting each time a file is included: without a bound, a few
 // files that each include the next many times (a diamond, no cycle) are read exponentially often.
 constexpr int kMaxIncludedFiles = 64;
+
+// The largest share of the uplink's capacity that the COMMAND stream may take. Above it, the
+// COMMANDs queue behind each other (latency grows without bound once the share passes 1) and the
+// parameter upload, which only goes while the line's backlog is short (link/ground_link.hpp),
+// is starved: the vehicle never gets its PARAMS and refuses to arm, and nothing would say why.
+// The 10 % left is for PARAMS pages, HEARTBEATs and the jitter of the write times.
+constexpr double kMaxCommandLineShare = 0.9;
+
+// Refuses a control period whose COMMANDs would fill the serial line (see above).
+void check_command_stream_fits_line(const DaemonConfig& config) {
+  const link::LineBudget line(static_cast<double>(config.link.serial.baud));
+  const double command_s = line.wire_seconds(protocol::wire_size(protocol::MessageType::command));
+  const double period_s = config.flight.control.period_s;
+  const double share = command_s / period_s;
+  if (share > kMaxCommandLineShare) {
+    throw ConfigError(
+        "/control/period_s",
+        fmt::format("a COMMAND every {:.4g} s fills {:.0f} % of the {:.0f}-baud serial line (each "
+                    "takes {:.2f} ms on the wire); the parameter upload would never get through "
+                    "and the vehicle would not arm. Use a period of at least {:.4g} s or a faster "
+                    "line (link/serial/baud)",
+                    period_s, 100.0 * share, static_cast<double>(config.link.serial.baud),
+                    1e3 * command_s, command_s / kMaxCommandLineShare));
+  }
+}
 
 std::string display(const fs::path& p) {
   return p.lexically_normal().string();
@@ -190,6 +218,7 @@ DaemonConfig parse_daemon_config(const nlohmann::json& document) {
     section.finish();
   }
   root.finish();
+  check_command_stream_fits_line(config);
   return config;
 }
 

@@ -10,6 +10,8 @@
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
+#include "common/system.hpp"
+
 namespace hoverlink::app {
 namespace {
 
@@ -29,10 +31,14 @@ class ConsoleSink final : public spdlog::sinks::base_sink<std::mutex> {
 
  protected:
   void sink_it_(const spdlog::details::log_msg& msg) override {
-    if (status_) status_->erase();
+    if (status_) {
+      status_->erase();
+    }
     inner_->log(msg);
     inner_->flush();
-    if (status_) status_->redraw();
+    if (status_) {
+      status_->redraw();
+    }
   }
   void flush_() override { inner_->flush(); }
   void set_pattern_(const std::string& pattern) override { inner_->set_pattern(pattern); }
@@ -45,6 +51,16 @@ class ConsoleSink final : public spdlog::sinks::base_sink<std::mutex> {
   std::shared_ptr<StatusLine> status_;
 };
 
+// Writes to the terminal and flushes. A failed write is not reported: the status line is a
+// convenience for the operator at the terminal, and the log carries the same facts.
+void write_to_terminal(const std::string& text) {
+  (void)std::fputs(text.c_str(), stdout);
+  (void)std::fflush(stdout);
+}
+
+// Carriage return and erase to the end of the line (ANSI EL).
+constexpr const char* kEraseLine = "\r\033[K";
+
 }  // namespace
 
 bool stdout_is_terminal() {
@@ -52,7 +68,9 @@ bool stdout_is_terminal() {
 }
 
 void StatusLine::show(const std::string& text) {
-  if (!enabled_) return;
+  if (!enabled_) {
+    return;
+  }
   std::lock_guard lock(mutex_);
   text_ = text;
   const std::size_t width = terminal_width();
@@ -63,23 +81,24 @@ void StatusLine::show(const std::string& text) {
 }
 
 void StatusLine::draw_locked() {
-  std::fputs("\r\033[K", stdout);
-  std::fputs(text_.c_str(), stdout);
-  std::fflush(stdout);
+  write_to_terminal(kEraseLine + text_);
   drawn_ = true;
 }
 
 void StatusLine::erase() {
-  if (!enabled_) return;
+  if (!enabled_) {
+    return;
+  }
   std::lock_guard lock(mutex_);
   if (drawn_) {
-    std::fputs("\r\033[K", stdout);
-    std::fflush(stdout);
+    write_to_terminal(kEraseLine);
   }
 }
 
 void StatusLine::redraw() {
-  if (!enabled_) return;
+  if (!enabled_) {
+    return;
+  }
   std::lock_guard lock(mutex_);
   if (drawn_) {
     draw_locked();
@@ -87,11 +106,12 @@ void StatusLine::redraw() {
 }
 
 void StatusLine::finish() {
-  if (!enabled_) return;
+  if (!enabled_) {
+    return;
+  }
   std::lock_guard lock(mutex_);
   if (drawn_) {
-    std::fputs("\r\033[K", stdout);
-    std::fflush(stdout);
+    write_to_terminal(kEraseLine);
     drawn_ = false;
   }
 }
@@ -100,7 +120,7 @@ void setup_logging(spdlog::level::level_enum level, std::shared_ptr<StatusLine> 
   auto inner = std::make_shared<spdlog::sinks::stderr_color_sink_mt>();
   auto sink = std::make_shared<ConsoleSink>(inner, std::move(status));
   auto logger = std::make_shared<spdlog::logger>("hoverlinkd", sink);
-  const bool journal = std::getenv("JOURNAL_STREAM") != nullptr;
+  const bool journal = environment_variable("JOURNAL_STREAM").has_value();
   logger->set_pattern(journal ? "%^%l%$: %v" : "%H:%M:%S.%e %^%-5l%$ %v");
   logger->set_level(level);
   logger->flush_on(spdlog::level::warn);

@@ -14,6 +14,7 @@
 #include <spdlog/spdlog.h>
 
 #include "app/version.hpp"
+#include "common/system.hpp"
 #include "estimation/estimator.hpp"
 #include "hoverlink/protocol.hpp"
 
@@ -62,7 +63,7 @@ std::uint32_t system_random_u32() {
       return value;
     }
     if (n < 0 && errno != EINTR) {
-      throw std::runtime_error(std::string("getrandom failed: ") + std::strerror(errno));
+      throw std::runtime_error(std::string("getrandom failed: ") + errno_text(errno));
     }
   }
 }
@@ -258,16 +259,21 @@ void Daemon::run_step(double now) {
   spdlog::debug("step {:.3f} s: {} state age {:.1f} ms, command {}", now,
                 ground::to_string(core_.mode()), result.state_age_s * 1e3,
                 result.command ? (written ? "written" : "not written") : "none");
-  if (recorder_ && !recorder_failed_) {
-    try {
-      recorder_->row(now, core_.last_row());
-    } catch (const std::exception& e) {
-      // Flying matters more than the log: say so once, keep flying.
-      recorder_failed_ = true;
-      spdlog::error("flight log {} stopped: {}", recorder_->csv_path(), e.what());
-    }
-  }
+  use_recorder([&](Recorder& r) { r.row(now, core_.last_row()); });
   drain_events();
+}
+
+void Daemon::use_recorder(const std::function<void(Recorder&)>& action) {
+  if (!recorder_ || recorder_failed_) {
+    return;
+  }
+  try {
+    action(*recorder_);
+  } catch (const std::exception& e) {
+    // Flying matters more than the log: say so once, keep flying.
+    recorder_failed_ = true;
+    spdlog::error("flight log {} stopped: {}", recorder_->csv_path(), e.what());
+  }
 }
 
 void Daemon::drain_events() {
@@ -290,7 +296,7 @@ void Daemon::on_tick() {
   check_warnings(now, health);
   update_link_use(now);
   if (recorder_ && now - last_flush_s_ >= config_.recorder.flush_interval_s) {
-    recorder_->flush();
+    use_recorder([](Recorder& r) { r.flush(); });
     last_flush_s_ = now;
   }
   update_status_line(now);
@@ -516,11 +522,11 @@ void Daemon::finish(int code, const std::string& why) {
   }
   operator_.stop();
   serial_.stop();
-  if (recorder_) {
-    recorder_->annotate("summary", summary(now));
-    recorder_->close();
-    spdlog::info("flight log complete: {} ({} rows)", recorder_->csv_path(), recorder_->rows());
-  }
+  use_recorder([&](Recorder& r) {
+    r.annotate("summary", summary(now));
+    r.close();
+    spdlog::info("flight log complete: {} ({} rows)", r.csv_path(), r.rows());
+  });
   if (options_.status_line) {
     options_.status_line->finish();
   }

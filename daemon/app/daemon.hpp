@@ -124,6 +124,9 @@ class Daemon {
   void arm_timer();
   void wait_signal();
   void drain_events();
+  // Runs `action` on the recorder unless there is none or it failed; a failure (an exception)
+  // stops the recording, said once, and the flight goes on.
+  void use_recorder(const std::function<void(Recorder&)>& action);
   void check_warnings(double now, const link::LinkHealth& health);
   void update_link_use(double now);
   void update_status_line(double now);
@@ -146,7 +149,7 @@ class Daemon {
   std::unique_ptr<natnet::Client> mocap_;
   OperatorServer operator_;
   std::unique_ptr<Recorder> recorder_;
-  bool recorder_failed_ = false;
+  bool recorder_failed_ = false;  // a write failed: recording stopped, flight goes on
   boost::asio::steady_timer timer_;
   Clock::time_point next_tick_;
   std::optional<boost::asio::signal_set> signals_;

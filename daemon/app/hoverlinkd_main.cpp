@@ -79,7 +79,7 @@ int command_run(const std::string& config_path, const CommonOptions& common) {
 
 std::string default_loopback_config() {
   for (const std::string dir : {kSourceConfigDir, kInstallConfigDir}) {
-    const std::string path = dir + "/loopback.json";
+    std::string path = dir + "/loopback.json";
     std::error_code ec;
     if (std::filesystem::exists(path, ec)) {
       return path;

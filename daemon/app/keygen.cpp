@@ -11,6 +11,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/system.hpp"
+
 namespace hoverlink::app {
 
 void write_new_key_file(const std::string& path) {
@@ -20,7 +22,7 @@ void write_new_key_file(const std::string& path) {
     const ssize_t n = ::getrandom(key.data() + have, key.size() - have, 0);
     if (n < 0) {
       if (errno == EINTR) continue;
-      throw std::runtime_error(std::string("getrandom failed: ") + std::strerror(errno));
+      throw std::runtime_error(std::string("getrandom failed: ") + errno_text(errno));
     }
     have += static_cast<std::size_t>(n);
   }
@@ -39,7 +41,7 @@ void write_new_key_file(const std::string& path) {
                                " exists; not overwritten (a vehicle may hold that key). "
                                "Remove it first if you really mean to replace the key.");
     }
-    throw std::runtime_error("cannot create " + path + ": " + std::strerror(error));
+    throw std::runtime_error("cannot create " + path + ": " + errno_text(error));
   }
   // The mode given to open() is masked by the umask; 0600 is what the daemon insists on.
   bool good = ::fchmod(fd, 0600) == 0;
@@ -60,7 +62,7 @@ void write_new_key_file(const std::string& path) {
   ::close(fd);
   if (!good) {
     ::unlink(path.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + std::strerror(error));
+    throw std::runtime_error("cannot write " + path + ": " + errno_text(error));
   }
 }
 

@@ -7,6 +7,8 @@
 
 #include <fmt/format.h>
 
+#include "common/system.hpp"
+
 namespace hoverlink::app {
 namespace {
 
@@ -54,8 +56,8 @@ std::string vec(const nlohmann::json& j, const nlohmann::json::json_pointer& p, 
 }  // namespace
 
 std::string default_socket_path() {
-  if (const char* env = std::getenv("HOVERLINK_SOCKET"); env != nullptr && *env != '\0') {
-    return env;
+  if (auto env = environment_variable("HOVERLINK_SOCKET")) {
+    return *env;
   }
   std::error_code ec;
   if (std::filesystem::exists(kSystemSocketPath, ec)) {

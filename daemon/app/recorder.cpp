@@ -19,8 +19,8 @@ std::string utc_format(const char* format) {
   std::tm tm{};
   ::gmtime_r(&now, &tm);
   char buffer[64];
-  std::strftime(buffer, sizeof buffer, format, &tm);
-  return buffer;
+  const std::size_t length = std::strftime(buffer, sizeof buffer, format, &tm);  // 0: too long
+  return {buffer, length};
 }
 
 void point_latest(const fs::path& directory, const std::string& name, const fs::path& target) {

@@ -20,6 +20,8 @@
 #include <spdlog/spdlog.h>
 #include <boost/asio/read_until.hpp>
 
+#include "common/system.hpp"
+
 namespace hoverlink::app {
 namespace {
 
@@ -30,7 +32,7 @@ std::string describe_status(int status) {
     return "exited with status " + std::to_string(WEXITSTATUS(status));
   }
   if (WIFSIGNALED(status)) {
-    return std::string("killed by signal ") + ::strsignal(WTERMSIG(status));
+    return "killed by " + signal_name(WTERMSIG(status));
   }
   return "stopped";
 }
@@ -79,8 +81,8 @@ std::optional<SimReady> parse_ready_line(const std::string& line) {
 }
 
 std::string find_sim_program() {
-  if (const char* env = std::getenv("HOVERLINK_SIM"); env != nullptr && *env != '\0') {
-    return env;
+  if (auto env = environment_variable("HOVERLINK_SIM")) {
+    return *env;
   }
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
@@ -114,7 +116,7 @@ SimProcess::~SimProcess() {
 SimReady SimProcess::start(std::chrono::milliseconds timeout) {
   int pipe_fds[2];
   if (::pipe2(pipe_fds, O_CLOEXEC) != 0) {
-    throw std::runtime_error(std::string("cannot create a pipe: ") + std::strerror(errno));
+    throw std::runtime_error(std::string("cannot create a pipe: ") + errno_text(errno));
   }
   std::vector<std::string> argv_strings{program_};
   argv_strings.insert(argv_strings.end(), args_.begin(), args_.end());
@@ -128,7 +130,7 @@ SimReady SimProcess::start(std::chrono::milliseconds timeout) {
   if (pid < 0) {
     ::close(pipe_fds[0]);
     ::close(pipe_fds[1]);
-    throw std::runtime_error(std::string("cannot fork: ") + std::strerror(errno));
+    throw std::runtime_error(std::string("cannot fork: ") + errno_text(errno));
   }
   if (pid == 0) {
     // Child: only async-signal-safe calls until exec.
@@ -176,7 +178,7 @@ SimReady SimProcess::start(std::chrono::milliseconds timeout) {
     pollfd pfd{stdout_fd_, POLLIN, 0};
     const int r = ::poll(&pfd, 1, static_cast<int>(left.count()));
     if (r < 0 && errno != EINTR) {
-      throw std::runtime_error(std::string("poll: ") + std::strerror(errno));
+      throw std::runtime_error(std::string("poll: ") + errno_text(errno));
     }
     if (r <= 0) {
       continue;

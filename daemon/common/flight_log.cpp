@@ -10,7 +10,18 @@
 
 #include <fmt/format.h>
 
+#include "common/system.hpp"
+
 namespace hoverlink {
+
+void FlightLog::check_write(bool ok, const char* what) const {
+  if (!ok) {
+    throw std::runtime_error(
+        fmt::format("cannot write flight log {} ({}): {} (is the disk full? "
+                    "check recorder.directory)",
+                    csv_path_, what, errno_text(errno)));
+  }
+}
 
 std::string FlightLog::sidecar_path_for(const std::string& csv_path) {
   const std::string suffix = ".csv";
@@ -33,7 +44,7 @@ FlightLog::FlightLog(const std::string& csv_path, std::vector<std::string> colum
   }
   file_ = std::fopen(csv_path_.c_str(), "w");
   if (file_ == nullptr) {
-    throw std::runtime_error("cannot create flight log " + csv_path_ + ": " + std::strerror(errno) +
+    throw std::runtime_error("cannot create flight log " + csv_path_ + ": " + errno_text(errno) +
                              " (check recorder.directory)");
   }
   std::string header;
@@ -41,14 +52,24 @@ FlightLog::FlightLog(const std::string& csv_path, std::vector<std::string> colum
     header += (header.empty() ? "" : ",") + column;
   }
   header += '\n';
-  std::fputs(header.c_str(), file_);
   sidecar_["columns"] = columns_;
-  write_sidecar();  // written at once, so a crashed flight still has its config beside it
-  std::fflush(file_);
+  try {
+    check_write(std::fputs(header.c_str(), file_) != EOF, "header");
+    write_sidecar();  // written at once, so a crashed flight still has its config beside it
+    check_write(std::fflush(file_) == 0, "header");
+  } catch (...) {
+    (void)std::fclose(file_);
+    file_ = nullptr;
+    throw;
+  }
 }
 
 FlightLog::~FlightLog() {
-  close();
+  try {
+    close();
+  } catch (const std::exception&) {
+    // Nothing to tell from a destructor: whoever wanted to know called close() and heard it.
+  }
 }
 
 void FlightLog::row(double time_s, std::span<const double> values) {
@@ -70,10 +91,10 @@ void FlightLog::row(double time_s, std::span<const double> values) {
     }
   }
   line_ += '\n';
-  std::fputs(line_.c_str(), file_);
+  check_write(std::fputs(line_.c_str(), file_) != EOF, "row");
   ++rows_;
   if (time_s - last_flush_time_s_ >= flush_interval_s_) {
-    std::fflush(file_);
+    check_write(std::fflush(file_) == 0, "flush");
     last_flush_time_s_ = time_s;
   }
 }
@@ -84,7 +105,7 @@ void FlightLog::annotate(const std::string& key, nlohmann::json value) {
 
 void FlightLog::flush() {
   if (file_ != nullptr) {
-    std::fflush(file_);
+    check_write(std::fflush(file_) == 0, "flush");
   }
 }
 
@@ -92,10 +113,22 @@ void FlightLog::close() {
   if (file_ == nullptr) {
     return;
   }
-  std::fflush(file_);
-  ::fsync(::fileno(file_));
-  std::fclose(file_);
+  // The file is released whatever fails; the first failure is the one reported.
+  const bool flushed = std::fflush(file_) == 0;
+  const int flush_errno = errno;
+  // fsync: the rows are on the disk when close returns, not only in the page cache. A device
+  // that cannot sync (EINVAL: a pipe, /dev/null) has nothing to lose.
+  const bool synced = ::fsync(::fileno(file_)) == 0 || errno == EINVAL;
+  const int sync_errno = errno;
+  const bool closed = std::fclose(file_) == 0;
+  const int close_errno = errno;
   file_ = nullptr;
+  errno = flush_errno;
+  check_write(flushed, "flush at close");
+  errno = sync_errno;
+  check_write(synced, "fsync");
+  errno = close_errno;
+  check_write(closed, "close");
   sidecar_["rows"] = rows_;
   write_sidecar();
 }
@@ -112,7 +145,7 @@ void FlightLog::write_sidecar() {
   // Atomic replace: a reader never sees half a sidecar.
   if (std::rename(temporary.c_str(), sidecar_path_.c_str()) != 0) {
     throw std::runtime_error("cannot write flight log sidecar " + sidecar_path_ + ": " +
-                             std::strerror(errno));
+                             errno_text(errno));
   }
 }
 

@@ -34,6 +34,8 @@ class FlightLog {
   // Adds or replaces keys in the sidecar; written at close (e.g. the summary of the flight).
   void annotate(const std::string& key, nlohmann::json value);
 
+  // row, flush and close throw std::runtime_error when the file cannot be written (a full
+  // disk): saying what failed, never losing rows in silence. close releases the file anyway.
   void flush();
   void close();
 
@@ -46,6 +48,8 @@ class FlightLog {
 
  private:
   void write_sidecar();
+  // Throws std::runtime_error naming the file, the step and errno's text unless `ok`.
+  void check_write(bool ok, const char* what) const;
 
   std::string csv_path_;
   std::string sidecar_path_;

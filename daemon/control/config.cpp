@@ -86,7 +86,9 @@ ControlConfig parse_control_config(ConfigReader& section) {
   c.controller = controller == "oic"   ? ControllerKind::oic
                  : controller == "lqr" ? ControllerKind::lqr
                                        : ControllerKind::pid;
-  c.period_s = section.number_or("period_s", c.period_s, {0.001, 1.0, "s"});
+  // The serial line sets the real lower bound (app/config.cpp refuses a period whose COMMANDs
+  // would fill it).
+  c.period_s = section.number_or("period_s", c.period_s, {0.001, kMaxControlPeriodS, "s"});
   c.form = section.choice_or("form", "position_integral", {"position_integral", "paper_literal"}) ==
                    "position_integral"
                ? Augmentation::position_integral

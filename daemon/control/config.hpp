@@ -70,9 +70,13 @@ struct ReferenceConfig {
   double yaw_rad = 0.0;               // yaw reference (the paper: 0)
 };
 
+// The longest control period accepted: the vehicle runs the yaw OIC designed for this period and
+// takes PSI_PERIOD_S up to 0.2 s (protocol/include/hoverlink/params.h; a test checks they agree).
+inline constexpr double kMaxControlPeriodS = 0.2;
+
 struct ControlConfig {
   ControllerKind controller = ControllerKind::oic;
-  double period_s = 0.05;  // T (the paper: 50 ms)
+  double period_s = 0.05;  // T (the paper: 50 ms); at most kMaxControlPeriodS
   Augmentation form = Augmentation::position_integral;
   bool velocity_feedforward = true;  // errors use zdot - zdot_ref (else zdot)
   bool acceleration_feedforward =

@@ -79,7 +79,8 @@ ReferenceLoop reference_loop(const LinearModel& model, const Eigen::RowVectorXd&
 }  // namespace
 
 LoopMargins input_margins(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
-                          const Eigen::RowVectorXd& K, double T) {
+                          const Eigen::RowVectorXd& K, double period_s) {
+  const double T = period_s;
   const Eigen::Index n = A.rows();
   const Eigen::MatrixXcd a = A.cast<std::complex<double>>();
   const Eigen::VectorXcd b = B.col(0).cast<std::complex<double>>();
@@ -118,7 +119,8 @@ LoopMargins input_margins(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B,
   return m;
 }
 
-double position_peak_gain(const LinearModel& model, const Eigen::RowVectorXd& K, double T) {
+double position_peak_gain(const LinearModel& model, const Eigen::RowVectorXd& K, double period_s) {
+  const double T = period_s;
   const ReferenceLoop loop = reference_loop(model, K, T);
   if (!loop.stable) {
     return std::numeric_limits<double>::infinity();
@@ -133,7 +135,8 @@ double position_peak_gain(const LinearModel& model, const Eigen::RowVectorXd& K,
   return peak;
 }
 
-double position_bandwidth(const LinearModel& model, const Eigen::RowVectorXd& K, double T) {
+double position_bandwidth(const LinearModel& model, const Eigen::RowVectorXd& K, double period_s) {
+  const double T = period_s;
   const ReferenceLoop loop = reference_loop(model, K, T);
   if (!loop.stable) {
     return 0.0;  // unstable: no bandwidth
@@ -192,7 +195,9 @@ Eigen::RowVectorXd pid_state_gain(Subsystem s, const PidGains& gains, double g) 
 }
 
 SubsystemDesign design_subsystem(Subsystem s, Augmentation form, const SubsystemWeights& weights,
-                                 double T, double g) {
+                                 double period_s, double gravity) {
+  const double T = period_s;  // the paper's names
+  const double g = gravity;
   SubsystemDesign d;
   d.subsystem = s;
   d.form = form;
@@ -221,7 +226,10 @@ SubsystemDesign design_subsystem(Subsystem s, Augmentation form, const Subsystem
   return d;
 }
 
-PidDesign tune_pid_to_bandwidth(const std::array<SubsystemDesign, 4>& oic, double T, double g) {
+PidDesign tune_pid_to_bandwidth(const std::array<SubsystemDesign, 4>& oic, double period_s,
+                                double gravity) {
+  const double T = period_s;  // the paper's names
+  const double g = gravity;
   const LinearModel z_model = augmented_model(Subsystem::z, Augmentation::position_integral, T, g);
   const LinearModel x_model =
       augmented_model(Subsystem::x_theta, Augmentation::position_integral, T, g);

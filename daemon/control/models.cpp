@@ -28,7 +28,9 @@ const char* to_string(Augmentation a) {
   return "?";
 }
 
-LinearModel plant_model(Subsystem s, double T, double g) {
+LinearModel plant_model(Subsystem s, double period_s, double gravity) {
+  const double T = period_s;  // the paper's names
+  const double g = gravity;
   LinearModel m;
   if (s == Subsystem::z || s == Subsystem::psi) {
     m.A.resize(2, 2);
@@ -64,8 +66,9 @@ LinearModel plant_model(Subsystem s, double T, double g) {
   return m;
 }
 
-LinearModel augmented_model(Subsystem s, Augmentation form, double T, double g) {
-  LinearModel plant = plant_model(s, T, g);
+LinearModel augmented_model(Subsystem s, Augmentation form, double period_s, double gravity) {
+  const double T = period_s;
+  LinearModel plant = plant_model(s, period_s, gravity);
   if (form == Augmentation::none) {
     return plant;
   }

@@ -93,7 +93,7 @@ void Estimator::start(const PoseSample& s, const Eigen::Vector3d& angles,
   for (int i = 0; i < 3; ++i) {
     filters_[static_cast<std::size_t>(i)].init(s.time_s, s.position_m(i), velocity(i),
                                                g.max_speed_mps, g.max_accel_mps2);
-    filters_[static_cast<std::size_t>(3 + i)].init(s.time_s, angles(i), angle_rates(i),
+    filters_[3 + static_cast<std::size_t>(i)].init(s.time_s, angles(i), angle_rates(i),
                                                    g.max_rate_rps, g.max_angular_accel_rps2);
   }
   initialised_ = true;
@@ -145,7 +145,7 @@ Rejection Estimator::gate(const PoseSample& s, const Eigen::Vector3d& angles, do
     Eigen::Vector3d predicted_angles;
     for (int i = 0; i < 3; ++i) {
       predicted(i) = filters_[static_cast<std::size_t>(i)].predict_position_cv(s.time_s);
-      predicted_angles(i) = filters_[static_cast<std::size_t>(3 + i)].predict_position_cv(s.time_s);
+      predicted_angles(i) = filters_[3 + static_cast<std::size_t>(i)].predict_position_cv(s.time_s);
     }
     if ((s.position_m - predicted).norm() >
         0.5 * g.max_accel_mps2 * dt * dt + g.position_margin_m) {
@@ -203,7 +203,7 @@ PushResult Estimator::push(const PoseSample& sample) {
     }
     for (int i = 0; i < 3; ++i) {
       filters_[static_cast<std::size_t>(i)].update(s.time_s, s.position_m(i));
-      filters_[static_cast<std::size_t>(3 + i)].update(s.time_s, angles(i));
+      filters_[3 + static_cast<std::size_t>(i)].update(s.time_s, angles(i));
     }
     last_ = s;
     return {true, Rejection::none, false, false};
@@ -252,7 +252,7 @@ StateEstimate Estimator::estimate(double now_s) const {
     e.position(i) = filters_[static_cast<std::size_t>(i)].predict_position_cv(t);
     e.velocity(i) = p.v;
     e.acceleration(i) = p.a;
-    const auto& f = filters_[static_cast<std::size_t>(3 + i)];
+    const auto& f = filters_[3 + static_cast<std::size_t>(i)];
     angles(i) = f.predict_position_cv(t);
     e.angle_rates(i) = f.value().v;
   }

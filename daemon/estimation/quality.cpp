@@ -57,7 +57,9 @@ double rms_with_delay(const std::vector<Scored>& scored, double tau, bool veloci
 std::pair<double, double> best_delay(const std::vector<Scored>& scored, bool velocity) {
   double best_tau = 0.0;
   double best = rms_with_delay(scored, 0.0, velocity);
-  for (double tau = -0.05; tau <= 0.25; tau += 0.005) {
+  constexpr int kScanSteps = 60;  // -0.05 s to 0.25 s by 5 ms
+  for (int k = 0; k <= kScanSteps; ++k) {
+    const double tau = -0.05 + 0.005 * k;
     const double value = rms_with_delay(scored, tau, velocity);
     if (value < best) {
       best = value;
@@ -87,7 +89,7 @@ TruthPoint reference_trajectory(double t) {
   for (int i = 0; i < 3; ++i) {
     p.position(i) = kChannels[static_cast<std::size_t>(i)].value(t);
     p.velocity(i) = kChannels[static_cast<std::size_t>(i)].rate(t);
-    p.angle_rates(i) = kChannels[static_cast<std::size_t>(3 + i)].rate(t);
+    p.angle_rates(i) = kChannels[3 + static_cast<std::size_t>(i)].rate(t);
   }
   p.angles = {kChannels[3].value(t), kChannels[4].value(t), kChannels[5].value(t)};
   return p;

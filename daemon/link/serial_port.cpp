@@ -15,6 +15,8 @@
 #include <spdlog/spdlog.h>
 #include <boost/asio/write.hpp>
 
+#include "common/system.hpp"
+
 namespace hoverlink::link {
 namespace {
 
@@ -25,10 +27,10 @@ constexpr std::size_t kReadBufferBytes = 512;
 // Latency timer (ms) we ask of FTDI adapters: their default of 16 ms would add up to 16 ms to
 // every telemetry frame (facts/link.md).
 constexpr int kFtdiLatencyTimerMs = 1;
-
-std::string errno_text(int error) {
-  return std::strerror(error);
-}
+// The frame delimiter (protocol/SPEC.md §2). One goes out before the first frame after each open:
+// a partial frame that the vehicle's decoder holds from before a loss ends there, so the first
+// frame decodes instead of being lost with it (an empty block is ignored and not counted).
+constexpr std::uint8_t kFrameDelimiter = 0x00;
 
 // FTDI USB adapters expose their receive latency timer in sysfs. Lower it to 1 ms if we may;
 // otherwise say how.
@@ -139,6 +141,7 @@ void SerialPort::try_open() {
     configure_low_latency();
   }
   ++stats_.opens;
+  delimiter_due_ = true;
   backoff_ = config_.reopen_initial;
   last_failure_.clear();
   reported_down_ = false;
@@ -228,6 +231,19 @@ WriteResult SerialPort::write_frame(std::span<const std::uint8_t> frame) {
     ++stats_.frames_refused;
     return WriteResult::not_open;
   }
+  if (delimiter_due_) {
+    // Once per open, so a copy here costs nothing: the delimiter and the frame in one write(2).
+    delimiter_due_ = false;
+    std::vector<std::uint8_t> first;
+    first.reserve(frame.size() + 1);
+    first.push_back(kFrameDelimiter);
+    first.insert(first.end(), frame.begin(), frame.end());
+    return write_bytes(first);
+  }
+  return write_bytes(frame);
+}
+
+WriteResult SerialPort::write_bytes(std::span<const std::uint8_t> frame) {
   if (!pending_.empty() || writing_) {
     if (pending_.size() + frame.size() > kMaxPendingBytes) {
       ++stats_.frames_refused;

@@ -86,6 +86,7 @@ class SerialPort {
   void start_read();
   void lose(const std::string& why);
   void write_pending();
+  WriteResult write_bytes(std::span<const std::uint8_t> bytes);
 
   SerialPortConfig config_;
   Handlers handlers_;
@@ -98,6 +99,7 @@ class SerialPort {
   bool stopped_ = true;
   std::string last_failure_;  // so a failing reopen is said once, not every attempt
   bool reported_down_ = false;
+  bool delimiter_due_ = false;  // one 0x00 goes before the first frame after each open
   SerialPortStats stats_;
 };
 

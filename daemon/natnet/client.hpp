@@ -133,7 +133,7 @@ class Client {
   udp::socket command_socket_;
   udp::socket data_socket_;
   boost::asio::steady_timer tick_timer_;
-  std::chrono::steady_clock::duration tick_period_;
+  std::chrono::steady_clock::duration tick_period_{};  // set by the constructor from the timeouts
   udp::endpoint command_from_;
   udp::endpoint data_from_;
   std::vector<std::uint8_t> command_buffer_;  // 64 KiB each: any UDP datagram fits

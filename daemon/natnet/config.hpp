@@ -34,7 +34,7 @@ struct ClientConfig {
   // Reads and validates a "mocap" object (unknown keys are errors), e.g.
   //   {"server": "192.168.1.10", "interface": "eth0", "transport": "multicast",
   //    "rigid_body": "quad", "silence_timeout_s": 0.5}
-  static ClientConfig parse(ConfigReader& mocap);
+  static ClientConfig parse(ConfigReader& section);
 };
 
 }  // namespace hoverlink::natnet

@@ -347,7 +347,8 @@ EncodeStatus encode_server_info(const ServerInfo& info, std::vector<std::uint8_t
   Writer w(out);
   const std::size_t size_at = begin(w, MessageId::server_info);
   std::uint8_t name[256] = {};
-  std::memcpy(name, info.app_name.data(), std::min<std::size_t>(info.app_name.size(), 255));
+  // At most 255 bytes: the zero-initialised 256th stays the terminator.
+  std::copy_n(info.app_name.begin(), std::min<std::size_t>(info.app_name.size(), 255), name);
   w.raw(name);
   for (auto b : info.app_version) {
     w.u8(b);

@@ -13,7 +13,7 @@ namespace hoverlink::natnet {
 
 boost::asio::ip::address_v4 parse_ipv4(const std::string& text, const char* what) {
   boost::system::error_code ec;
-  const auto a = boost::asio::ip::make_address_v4(text, ec);
+  auto a = boost::asio::ip::make_address_v4(text, ec);
   if (ec) {
     throw std::runtime_error(std::string(what) + ": \"" + text + "\" is not an IPv4 address");
   }
@@ -25,7 +25,7 @@ boost::asio::ip::address_v4 resolve_interface(const std::string& name) {
     return boost::asio::ip::address_v4::any();
   }
   boost::system::error_code ec;
-  const auto a = boost::asio::ip::make_address_v4(name, ec);
+  auto a = boost::asio::ip::make_address_v4(name, ec);
   if (!ec) {
     return a;
   }

@@ -15,6 +15,7 @@ struct Version {
   std::uint8_t build = 0;
   std::uint8_t revision = 0;
 
+  // NOLINTNEXTLINE(modernize-use-nullptr): clang-tidy 14 misreads the defaulted <=> (no pointer)
   constexpr auto operator<=>(const Version&) const = default;
 
   // True when this version is major.minor or later (build and revision ignored).

@@ -18,8 +18,10 @@
 namespace hoverlink::sim {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+// "No event": later than any event time. The largest finite double rather than infinity, which
+// clang-tidy 14's narrowing check misreads as out of double's range wherever it is assigned.
+constexpr double kNever = std::numeric_limits<double>::max();
+constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 protocol::Key sim_key(std::uint64_t seed) {
   protocol::Key key{};
@@ -202,11 +204,11 @@ void BatchRunner::step() {
   std::size_t fi = 0;
   std::size_t bi = 0;
   for (;;) {
-    const double tf = fi < frames.size() ? frames[fi].delivery_s : kInf;
-    const double tb = bi < bytes.size() ? bytes[bi].t_s : kInf;
-    const double tt = next_timer_s_ <= t1 + 1e-12 ? next_timer_s_ : kInf;
+    const double tf = fi < frames.size() ? frames[fi].delivery_s : kNever;
+    const double tb = bi < bytes.size() ? bytes[bi].t_s : kNever;
+    const double tt = next_timer_s_ <= t1 + 1e-12 ? next_timer_s_ : kNever;
     const double tmin = std::min({tf, tb, tt});
-    if (tmin == kInf) {
+    if (tmin == kNever) {
       break;
     }
     if (tb == tmin) {

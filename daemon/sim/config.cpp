@@ -184,18 +184,18 @@ LinkFaults parse_faults(ConfigReader r) {
 
 }  // namespace
 
-LinkConfig parse_link_config(ConfigReader& r) {
+LinkConfig parse_link_config(ConfigReader& section) {
   LinkConfig c;
-  c.baud = r.number_or("baud", c.baud, {300, 4e6, "bit/s"});
-  c.data_bits = static_cast<int>(r.integer_or("data_bits", c.data_bits, 5, 9));
-  const std::string parity = r.choice_or("parity", "none", {"none", "even", "odd"});
+  c.baud = section.number_or("baud", c.baud, {300, 4e6, "bit/s"});
+  c.data_bits = static_cast<int>(section.integer_or("data_bits", c.data_bits, 5, 9));
+  const std::string parity = section.choice_or("parity", "none", {"none", "even", "odd"});
   c.parity = parity == "none" ? Parity::kNone : parity == "even" ? Parity::kEven : Parity::kOdd;
-  c.stop_bits = r.number_or("stop_bits", c.stop_bits, {1, 2, "bits"});
+  c.stop_bits = section.number_or("stop_bits", c.stop_bits, {1, 2, "bits"});
   if (c.stop_bits != 1.0 && c.stop_bits != 1.5 && c.stop_bits != 2.0) {
-    throw r.error_at("stop_bits", "must be 1, 1.5 or 2");
+    throw section.error_at("stop_bits", "must be 1, 1.5 or 2");
   }
   {
-    auto x = r.child_or_empty("xbee");
+    auto x = section.child_or_empty("xbee");
     auto& b = c.xbee;
     b.ro_chars = static_cast<int>(x.integer_or("ro_chars", b.ro_chars, 0, 255));
     b.max_packet_bytes =
@@ -221,28 +221,28 @@ LinkConfig parse_link_config(ConfigReader& r) {
     }
     x.finish();
   }
-  c.uplink = parse_faults(r.child_or_empty("uplink"));
-  c.downlink = parse_faults(r.child_or_empty("downlink"));
-  r.finish();
+  c.uplink = parse_faults(section.child_or_empty("uplink"));
+  c.downlink = parse_faults(section.child_or_empty("downlink"));
+  section.finish();
   return c;
 }
 
-SimConfig parse_sim_config(ConfigReader& r) {
+SimConfig parse_sim_config(ConfigReader& section) {
   SimConfig c;
-  c.seed = static_cast<std::uint64_t>(r.integer_or("seed", 1, 0, INT64_MAX));
-  c.step_s = r.number_or("step_s", c.step_s, {1e-5, 0.01, "s"});
-  c.initial = parse_initial(r.child_or_empty("initial"));
-  c.ground = parse_ground(r.child_or_empty("ground"));
-  c.wind = parse_wind(r.child_or_empty("wind"));
-  c.imu = parse_imu(r.child_or_empty("imu"));
-  c.mocap = parse_mocap(r.child_or_empty("mocap"));
-  c.radio = parse_radio(r.child_or_empty("radio"));
-  c.battery = parse_battery(r.child_or_empty("battery"));
+  c.seed = static_cast<std::uint64_t>(section.integer_or("seed", 1, 0, INT64_MAX));
+  c.step_s = section.number_or("step_s", c.step_s, {1e-5, 0.01, "s"});
+  c.initial = parse_initial(section.child_or_empty("initial"));
+  c.ground = parse_ground(section.child_or_empty("ground"));
+  c.wind = parse_wind(section.child_or_empty("wind"));
+  c.imu = parse_imu(section.child_or_empty("imu"));
+  c.mocap = parse_mocap(section.child_or_empty("mocap"));
+  c.radio = parse_radio(section.child_or_empty("radio"));
+  c.battery = parse_battery(section.child_or_empty("battery"));
   {
-    auto link = r.child_or_empty("link");
+    auto link = section.child_or_empty("link");
     c.link = parse_link_config(link);
   }
-  r.finish();
+  section.finish();
   return c;
 }
 

@@ -186,8 +186,8 @@ struct SimConfig {
 };
 
 // Parses the "sim" object; every key optional (defaults above), validated, unknown keys rejected.
-[[nodiscard]] SimConfig parse_sim_config(ConfigReader& sim);
-[[nodiscard]] LinkConfig parse_link_config(ConfigReader& link);
+[[nodiscard]] SimConfig parse_sim_config(ConfigReader& section);
+[[nodiscard]] LinkConfig parse_link_config(ConfigReader& section);
 // Reads a file whose top-level object has a "sim" key (e.g. config/sim.json).
 [[nodiscard]] SimConfig load_sim_config(const std::string& file_path);
 

@@ -18,14 +18,14 @@ namespace hoverlink::sim {
 
 namespace asio = boost::asio;
 
-LoopbackConfig parse_loopback_config(ConfigReader& r) {
+LoopbackConfig parse_loopback_config(ConfigReader& section) {
   LoopbackConfig c;
-  c.pty_link = r.string_or("pty_link", c.pty_link);
+  c.pty_link = section.string_or("pty_link", c.pty_link);
   if (c.pty_link.empty()) {
-    throw r.error_at("pty_link", "must not be empty");
+    throw section.error_at("pty_link", "must not be empty");
   }
   {
-    auto n = r.child_or_empty("natnet");
+    auto n = section.child_or_empty("natnet");
     auto& e = c.natnet;
     e.address = n.string_or("address", e.address);
     e.command_port =
@@ -46,33 +46,33 @@ LoopbackConfig parse_loopback_config(ConfigReader& r) {
     n.finish();
   }
   {
-    auto b = r.child_or_empty("rigid_body");
+    auto b = section.child_or_empty("rigid_body");
     c.rigid_body_id = static_cast<std::int32_t>(b.integer_or("id", c.rigid_body_id, 0, INT32_MAX));
     c.rigid_body_name = b.string_or("name", c.rigid_body_name);
     b.finish();
   }
-  const std::string auth = r.choice_or("auth", "required", {"required", "insecure-no-key"});
+  const std::string auth = section.choice_or("auth", "required", {"required", "insecure-no-key"});
   if (auth == "required") {
-    const std::string file = r.string_or("key_file", "");
+    const std::string file = section.string_or("key_file", "");
     if (file.empty()) {
-      throw r.error_at("key_file",
-                       "required when auth is \"required\" (the same key file as the "
-                       "daemon's link.key_file), or set auth to \"insecure-no-key\"");
+      throw section.error_at("key_file",
+                             "required when auth is \"required\" (the same key file as the "
+                             "daemon's link.key_file), or set auth to \"insecure-no-key\"");
     }
     try {
       c.key = link::load_key_file(file);
     } catch (const std::runtime_error& e) {
-      throw r.error_at("key_file", e.what());
+      throw section.error_at("key_file", e.what());
     }
   } else {
-    if (r.has("key_file")) {
-      throw r.error_at("key_file", "given with auth \"insecure-no-key\": remove one of them");
+    if (section.has("key_file")) {
+      throw section.error_at("key_file", "given with auth \"insecure-no-key\": remove one of them");
     }
     c.key = protocol::insecure_key();
     c.insecure = true;
   }
-  c.tick_s = r.number_or("tick_s", c.tick_s, {0.0002, 0.02, "s"});
-  r.finish();
+  c.tick_s = section.number_or("tick_s", c.tick_s, {0.0002, 0.02, "s"});
+  section.finish();
   return c;
 }
 

@@ -213,13 +213,13 @@ void Plant::derivative(const Vec& x, Vec& dx, PlantOutputs* out) const {
   const auto& bat = vp.battery;
   const double soc = std::clamp(1.0 - x[kCharge] / battery_capacity_C_, 0.0, 1.0);
   const double nominal_v = bat.cells * bat.nominal_cell_V;
-  double voc = nominal_v;
   double current = 0.0;
   double terminal_v = nominal_v;
   {
     const double p_el = shaft_power / bat.drive_efficiency + bat.avionics_power_W;
     if (battery_cfg_.enabled) {
-      voc = bat.cells * (bat.empty_cell_V + (bat.full_cell_V - bat.empty_cell_V) * soc);
+      const double voc =
+          bat.cells * (bat.empty_cell_V + (bat.full_cell_V - bat.empty_cell_V) * soc);
       const double res = bat.internal_resistance_ohm;
       if (res > 0.0) {
         const double disc = voc * voc - 4.0 * res * p_el;

@@ -1,7 +1,6 @@
 #include "sim/pty.hpp"
 
 #include <fcntl.h>
-#include <stdlib.h>  // posix_openpt, grantpt, unlockpt, ptsname (POSIX, not in <cstdlib>)
 #include <sys/stat.h>
 #include <termios.h>
 #include <unistd.h>
@@ -12,32 +11,21 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "common/system.hpp"
+
 namespace hoverlink::sim {
 namespace {
 
 std::runtime_error failure(const std::string& what) {
-  return std::runtime_error("pseudo-terminal: " + what + ": " + std::strerror(errno));
+  return std::runtime_error("pseudo-terminal: " + what + ": " + errno_text(errno));
 }
 
 }  // namespace
 
 PseudoTerminal::PseudoTerminal(std::string link_path) : link_path_(std::move(link_path)) {
-  master_ = ::posix_openpt(O_RDWR | O_NOCTTY);
-  if (master_ < 0) {
-    throw failure("posix_openpt");
-  }
-  if (::grantpt(master_) != 0 || ::unlockpt(master_) != 0) {
-    const auto e = failure("grantpt/unlockpt");
-    ::close(master_);
-    throw e;
-  }
-  const char* name = ::ptsname(master_);
-  if (name == nullptr) {
-    const auto e = failure("ptsname");
-    ::close(master_);
-    throw e;
-  }
-  slave_path_ = name;
+  auto pty = open_pty_master(O_RDWR | O_NOCTTY);
+  master_ = pty.fd;
+  slave_path_ = std::move(pty.slave_path);
   slave_ = ::open(slave_path_.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK);
   if (slave_ < 0) {
     const auto e = failure("open " + slave_path_);

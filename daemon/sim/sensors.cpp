@@ -164,7 +164,12 @@ bool MocapModel::occluded(double t) {
 }
 
 void MocapModel::observe(const PlantState& before, const PlantState& after) {
-  for (double te = next_exposure_time(); te < after.t_s; te = next_exposure_time()) {
+  // Every exposure before `after`, in order: each pass takes the next frame (next_frame_++).
+  while (true) {
+    const double te = next_exposure_time();
+    if (te >= after.t_s) {
+      break;
+    }
     MocapSample s;
     s.frame = next_frame_++;
     s.exposure_s = te;

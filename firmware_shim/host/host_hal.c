@@ -33,7 +33,7 @@ uint32_t hl_host_now(const hl_host_vehicle* v) {
 }
 
 size_t hl_host_serial_feed(hl_host_vehicle* v, const uint8_t* data, size_t len) {
-  size_t i;
+  size_t i = 0u;
   for (i = 0; i < len; ++i) {
     if (v->rx_count >= HL_HOST_RX_CAPACITY) {
       v->rx_overflow_bytes += (uint32_t)(len - i);
@@ -126,7 +126,7 @@ size_t hl_hal_serial_tx_space(void) {
 
 size_t hl_hal_serial_write(const uint8_t* data, size_t len) {
   hl_host_vehicle* v = g_vehicle;
-  size_t n;
+  size_t n = 0u;
   if (v == NULL) {
     return 0;
   }

@@ -45,10 +45,10 @@ void hl_yaw_oic_reset(hl_yaw_oic* y) {
   y->primed = 0u;
 }
 
-float hl_yaw_oic_step(hl_yaw_oic* y, const float p[HL_PARAM_COUNT], uint32_t period_ms, float psi,
-                      float psi_dot, uint32_t now_ms) {
+float hl_yaw_oic_step(hl_yaw_oic* y, const float params[HL_PARAM_COUNT], uint32_t period_ms,
+                      float psi, float psi_dot, uint32_t now_ms) {
   const uint32_t period = period_ms == 0u ? 1u : period_ms;
-  float e, limit;
+  float e = 0.0f, limit = 0.0f;
   if (y->primed) {
     const uint32_t since = now_ms - y->last_ms;
     if (since < period) {
@@ -60,13 +60,13 @@ float hl_yaw_oic_step(hl_yaw_oic* y, const float p[HL_PARAM_COUNT], uint32_t per
     y->primed = 1u;
     y->last_ms = now_ms;
   }
-  e = hl_wrap_pi(psi - p[HL_P_PSI_REF]);
-  y->tau = hl_clampf(
-      -(p[HL_P_PSI_K_ANGLE] * e + p[HL_P_PSI_K_RATE] * psi_dot + p[HL_P_PSI_K_INTEGRAL] * y->sigma),
-      p[HL_P_PSI_TAU_LIMIT]);
+  e = hl_wrap_pi(psi - params[HL_P_PSI_REF]);
+  y->tau = hl_clampf(-(params[HL_P_PSI_K_ANGLE] * e + params[HL_P_PSI_K_RATE] * psi_dot +
+                       params[HL_P_PSI_K_INTEGRAL] * y->sigma),
+                     params[HL_P_PSI_TAU_LIMIT]);
   /* sigma(k+1) = sigma(k) + T e(k), T the period the gains were designed for */
-  limit = p[HL_P_PSI_INTEGRAL_LIMIT];
-  y->sigma = hl_clampf(y->sigma + p[HL_P_PSI_PERIOD_S] * e, limit);
+  limit = params[HL_P_PSI_INTEGRAL_LIMIT];
+  y->sigma = hl_clampf(y->sigma + params[HL_P_PSI_PERIOD_S] * e, limit);
   return y->tau;
 }
 

@@ -12,7 +12,7 @@ static int finitef(float x) {
  * success, -1 if (numerically) singular. */
 static int invert4(const float a_in[4][4], float inv[4][4]) {
   float a[4][4];
-  int i, j, k;
+  int i = 0, j = 0, k = 0;
   memcpy(a, a_in, sizeof a);
   for (i = 0; i < 4; ++i) {
     for (j = 0; j < 4; ++j) {
@@ -22,7 +22,7 @@ static int invert4(const float a_in[4][4], float inv[4][4]) {
   for (k = 0; k < 4; ++k) {
     int piv = k;
     float best = fabsf(a[k][k]);
-    float d;
+    float d = 0.0f;
     for (i = k + 1; i < 4; ++i) {
       if (fabsf(a[i][k]) > best) {
         best = fabsf(a[i][k]);
@@ -66,7 +66,7 @@ float hl_thrust_curve(const hl_mixer* m, float d) {
 
 float hl_thrust_curve_inverse(const hl_mixer* m, float thrust_n) {
   float t = thrust_n;
-  float disc, root, d;
+  float disc = 0.0f, root = 0.0f, d = 0.0f;
   if (!finitef(t) || t <= m->t_idle_n) {
     return m->d_idle;
   }
@@ -96,7 +96,7 @@ float hl_thrust_curve_inverse(const hl_mixer* m, float thrust_n) {
 uint16_t hl_mixer_pulse_us(const hl_mixer* m, float thrust_n) {
   const float d = hl_thrust_curve_inverse(m, thrust_n);
   const float us = m->pwm_off_us + d * (m->pwm_max_us - m->pwm_off_us);
-  uint16_t pulse;
+  uint16_t pulse = 0u;
   if (!(us > (float)m->pwm_lo)) {
     return m->pwm_lo;
   }
@@ -116,8 +116,8 @@ uint16_t hl_mixer_pulse_us(const hl_mixer* m, float thrust_n) {
 unsigned hl_mixer_init(hl_mixer* m, const float p[HL_PARAM_COUNT]) {
   float fwd[4][4];
   float inv[4][4];
-  hl_mixer_layout layout;
-  int i;
+  hl_mixer_layout layout = HL_MIXER_X;
+  int i = 0;
   const float layout_value = p[HL_P_MIXER_LAYOUT];
   const float arm = p[HL_P_ARM_LENGTH_M];
   const float k = p[HL_P_YAW_MOMENT_RATIO];
@@ -194,8 +194,8 @@ unsigned hl_mixer_init(hl_mixer* m, const float p[HL_PARAM_COUNT]) {
 void hl_mixer_mix(const hl_mixer* m, float collective_n, const float moment_nm[3],
                   hl_mix_result* out) {
   float w[4];
-  float hi;
-  int i, j;
+  float hi = 0.0f;
+  int i = 0, j = 0;
   memset(out, 0, sizeof *out);
   if (!finitef(collective_n) || !finitef(moment_nm[0]) || !finitef(moment_nm[1]) ||
       !finitef(moment_nm[2])) {
@@ -253,7 +253,7 @@ void hl_mixer_mix(const hl_mixer* m, float collective_n, const float moment_nm[3
 }
 
 void hl_mixer_pulses(const hl_mixer* m, const hl_mix_result* r, uint16_t pulse_us[HL_MOTOR_COUNT]) {
-  int i;
+  int i = 0;
   for (i = 0; i < HL_MOTOR_COUNT; ++i) {
     pulse_us[i] = hl_mixer_pulse_us(m, r->thrust_n[i]);
   }

@@ -92,7 +92,7 @@ static uint32_t recovery_ms(const hl_shim* s) {
 static void motors_off(hl_shim* s) {
   const uint16_t off =
       s->cfg.generation ? s->cfg.mixer.pwm_off : (uint16_t)HL_SHIM_DEFAULT_PWM_OFF_US;
-  int i;
+  int i = 0;
   for (i = 0; i < HL_MOTOR_COUNT; ++i) {
     s->pwm[i] = off;
   }
@@ -203,7 +203,7 @@ void hl_shim_on_heartbeat(hl_shim* s, const hl_heartbeat* hb, uint32_t now_ms) {
 }
 
 void hl_shim_on_command(hl_shim* s, const hl_command* c, uint16_t seq, uint32_t now_ms) {
-  int valid;
+  int valid = 0;
   if (c->flags & HL_CMD_FLAG_KILL) {
     do_kill(s, now_ms); /* honoured even if the rest of the command is refused */
   }
@@ -258,7 +258,7 @@ static void queue_ack(hl_shim* s, const hl_params_ack* ack) {
 }
 
 static void on_params_applied(hl_shim* s) {
-  int i;
+  int i = 0;
   s->counters.params_applied++;
   if (!is_armed_state(s->state)) {
     s->mass_eff_kg = s->cfg.p[HL_P_MASS_KG];
@@ -277,35 +277,38 @@ static void on_params_applied(hl_shim* s) {
   }
 }
 
-int hl_shim_on_params(hl_shim* s, const hl_params_page* pg, uint32_t now_ms) {
+int hl_shim_on_params(hl_shim* s, const hl_params_page* page, uint32_t now_ms) {
   hl_params_ack ack;
-  unsigned i, base;
+  unsigned i = 0u, base = 0u;
   (void)now_ms;
   s->counters.params_pages++;
-  ack.generation = pg->generation;
-  ack.page = pg->page;
+  ack.generation = page->generation;
+  ack.page = page->page;
   ack.status = (uint8_t)HL_ACK_STAGED;
   ack.bad_slot = (uint8_t)HL_ACK_NO_SLOT;
   ack.received_mask = 0u;
 
-  if (pg->generation == 0u || pg->page_count != HL_PARAM_PAGES || pg->page >= HL_PARAM_PAGES) {
+  if (page->generation == 0u || page->page_count != HL_PARAM_PAGES ||
+      page->page >= HL_PARAM_PAGES) {
     ack.status = (uint8_t)HL_ACK_BAD_PAGE;
-    ack.received_mask = pg->generation == s->staged_generation ? s->staged_mask : 0u;
+    ack.received_mask = page->generation == s->staged_generation ? s->staged_mask : 0u;
     goto refused;
   }
-  base = (unsigned)pg->page * HL_PARAMS_PER_PAGE;
+  base = (unsigned)page->page * HL_PARAMS_PER_PAGE;
   for (i = 0; i < HL_PARAMS_PER_PAGE; ++i) {
-    if (!hl_param_value_ok(base + i, pg->values[i])) {
+    if (!hl_param_value_ok(base + i, page->values[i])) {
       ack.status = (uint8_t)HL_ACK_OUT_OF_RANGE;
       ack.bad_slot = (uint8_t)(base + i);
-      ack.received_mask = pg->generation == s->staged_generation ? s->staged_mask : 0u;
+      ack.received_mask = page->generation == s->staged_generation ? s->staged_mask : 0u;
       goto refused;
     }
   }
-  if (s->cfg.generation != 0u && pg->generation == s->cfg.generation) {
+  if (s->cfg.generation != 0u && page->generation == s->cfg.generation) {
     /* a resend of the generation in force (its APPLIED was lost): it must be that set */
     for (i = 0; i < HL_PARAMS_PER_PAGE; ++i) {
-      if (memcmp(&pg->values[i], &s->cfg.p[base + i], sizeof(float)) != 0) {
+      /* bit for bit, as the wire carries them (the values are finite: checked above) */
+      /* NOLINTNEXTLINE(bugprone-suspicious-memory-comparison) */
+      if (memcmp(&page->values[i], &s->cfg.p[base + i], sizeof(float)) != 0) {
         ack.status = (uint8_t)HL_ACK_INCONSISTENT;
         ack.bad_slot = (uint8_t)(base + i);
         ack.received_mask = HL_PAGES_ALL;
@@ -317,18 +320,18 @@ int hl_shim_on_params(hl_shim* s, const hl_params_page* pg, uint32_t now_ms) {
     queue_ack(s, &ack);
     return (int)ack.status;
   }
-  if (pg->generation != s->staged_generation) {
+  if (page->generation != s->staged_generation) {
     /* a page of a new generation discards the staged pages of the old one */
-    s->staged_generation = pg->generation;
+    s->staged_generation = page->generation;
     s->staged_mask = 0u;
   }
-  memcpy(&s->staged[base], pg->values, sizeof pg->values);
-  s->staged_mask = (uint16_t)(s->staged_mask | (1u << pg->page));
+  memcpy(&s->staged[base], page->values, sizeof page->values);
+  s->staged_mask = (uint16_t)(s->staged_mask | (1u << page->page));
   ack.received_mask = s->staged_mask;
   if (s->staged_mask == HL_PAGES_ALL) {
     unsigned bad = hl_params_check_set(s->staged);
     if (bad == HL_PARAM_COUNT) {
-      bad = hl_shim_config_derive(s->staged, pg->generation, &s->cfg); /* the atomic switch */
+      bad = hl_shim_config_derive(s->staged, page->generation, &s->cfg); /* the atomic switch */
     }
     if (bad != HL_PARAM_COUNT) {
       ack.status = (uint8_t)HL_ACK_INCONSISTENT;
@@ -389,7 +392,7 @@ static void dispatch(hl_shim* s, const hl_rx_frame* f, uint32_t now_ms) {
 }
 
 void hl_shim_receive(hl_shim* s, const uint8_t* data, size_t len, uint32_t now_ms) {
-  size_t i;
+  size_t i = 0u;
   for (i = 0; i < len; ++i) {
     hl_rx_frame f;
     if (hl_link_receive_byte(&s->link, data[i], &f) == HL_RX_OK) {
@@ -428,7 +431,7 @@ static float failsafe_thrust(hl_shim* s, float dt, float cos_tilt) {
   const float amax = HL_SHIM_FAILSAFE_ACCEL_MAX;
   const float e = -s->cfg.p[HL_P_DESCENT_RATE] - s->vz_est;
   const float hover = hl_shim_hover_thrust(s);
-  float a, target, step;
+  float a = 0.0f, target = 0.0f, step = 0.0f;
   float c = cos_tilt > 0.5f ? cos_tilt : 0.5f;
   s->fs_integral = hl_clampf(s->fs_integral + ki * e * dt, amax);
   a = k * e + s->fs_integral;
@@ -474,8 +477,8 @@ void hl_shim_control(hl_shim* s, const hl_shim_inputs* in, uint32_t now_ms,
                      uint16_t pulse_us[HL_MOTOR_COUNT]) {
   float dt = 0.0f;
   float radio[HL_RADIO_CHANNELS] = {0.0f, 0.0f, 0.0f, 0.0f};
-  float cos_tilt;
-  int link_alive, tilt_bad, i;
+  float cos_tilt = 0.0f;
+  int link_alive = 0, tilt_bad = 0, i = 0;
   const float* p = s->cfg.p;
 
   s->counters.ticks++;
@@ -621,7 +624,7 @@ void hl_shim_control(hl_shim* s, const hl_shim_inputs* in, uint32_t now_ms,
   } else if (s->state == HL_SHIM_FLYING || s->state == HL_SHIM_FAILSAFE) {
     const int fs = s->state == HL_SHIM_FAILSAFE;
     const float lim = p[HL_P_TORQUE_LIMIT];
-    float tau_imu[2], tau[3], moment[3], u;
+    float tau_imu[2], tau[3], moment[3], u = 0.0f;
     float u_c = 0.0f, tau_c[3] = {0.0f, 0.0f, 0.0f};
     const float* rates = s->paper_rates;
     const float body[3] = {s->imu.p, s->imu.q, s->imu.r};
@@ -697,7 +700,7 @@ hl_shim_state hl_shim_state_of(const hl_shim* s) {
 
 void hl_shim_telemetry(const hl_shim* s, hl_telemetry* t) {
   const hl_link_counters* c = &s->link.counters;
-  int i;
+  int i = 0;
   memset(t, 0, sizeof *t);
   if (s->imu_valid) {
     t->roll = s->imu.phi;
@@ -785,8 +788,8 @@ size_t hl_shim_next_frame(hl_shim* s, uint32_t now_ms, size_t tx_space, uint8_t*
     s->ack_count = 0u;
   }
   for (;;) {
-    size_t need, len = 0;
-    int kind; /* 1 ack, 2 hello, 3 telemetry */
+    size_t need = 0u, len = 0u;
+    int kind = 0; /* 1 ack, 2 hello, 3 telemetry */
     if (s->ack_count > 0u) {
       kind = 1;
       need = HL_WIRE_SIZE(HL_PARAMS_ACK_PAYLOAD);

@@ -3,6 +3,10 @@
 #include "hoverlink/params.h"
 #include "hoverlink/conventions.h"
 
+/* C99 has no static_assert: an array of negative size fails to compile if the count is wrong. */
+#define HL_PARAM_COUNT_AGREES (HL_PARAM_COUNT == HL_PARAMS_PER_PAGE * HL_PARAM_PAGES)
+typedef char hl_param_count_check[HL_PARAM_COUNT_AGREES ? 1 : -1];
+
 static const hl_param_info param_infos[HL_PARAM_COUNT] = {
 #define HL_PARAM_INFO(name, index, min, max, unit, doc) {#name, min, max, unit, doc},
     HL_PARAM_TABLE(HL_PARAM_INFO)

@@ -33,6 +33,7 @@ class ChildProcess {
     }
     std::vector<std::string> args = argv;
     std::vector<char*> cargs;
+    cargs.reserve(args.size() + 1);
     for (auto& a : args) cargs.push_back(a.data());
     cargs.push_back(nullptr);
     pid_ = ::fork();

@@ -25,6 +25,7 @@
 #include <boost/asio/steady_timer.hpp>
 #include <nlohmann/json.hpp>
 
+#include "common/system.hpp"
 #include "hoverlink/protocol.hpp"
 #include "hoverlink/shim/host_hal.h"
 #include "natnet/emulator.hpp"
@@ -56,7 +57,7 @@ class TempDir {
     path_ = pattern;
   }
   ~TempDir() {
-    if (std::getenv("HOVERLINK_KEEP_TEST_DIRS") != nullptr) {
+    if (environment_variable("HOVERLINK_KEEP_TEST_DIRS")) {
       return;  // for a look at the logs after a run
     }
     std::error_code ignored;
@@ -89,11 +90,9 @@ class RawPty {
   explicit RawPty(const std::string& link) : link_(link) {
     // Close-on-exec: a child process (the daemon under test) must not inherit the master, or
     // closing it here would not hang up the slave.
-    master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0) {
-      throw std::runtime_error("cannot create a pty");
-    }
-    slave_path_ = ::ptsname(master_);
+    auto pty = open_pty_master(O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    master_ = pty.fd;
+    slave_path_ = std::move(pty.slave_path);
     held_slave_ = ::open(slave_path_.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
     termios t{};
     ::tcgetattr(held_slave_, &t);

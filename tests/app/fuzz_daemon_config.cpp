@@ -61,7 +61,7 @@ constexpr const char* kFileNames[] = {"main.json", "a.json", "b.json", "c.json"}
 
 void require(bool ok, const char* what) {
   if (!ok) {
-    std::fprintf(stderr, "fuzz_daemon_config: invariant broken: %s\n", what);
+    (void)std::fprintf(stderr, "fuzz_daemon_config: invariant broken: %s\n", what);
     std::abort();
   }
 }

@@ -11,7 +11,10 @@
 #include "app/operator_client.hpp"
 #include "app/sim_process.hpp"
 #include "app/stats.hpp"
+#include "control/config.hpp"
 #include "fake_vehicle.hpp"
+#include "hoverlink/params.h"
+#include "hoverlink/protocol.hpp"
 #include "link/ground_link.hpp"
 
 namespace hoverlink::app {
@@ -171,6 +174,41 @@ TEST(DaemonConfig, ErrorsNameTheKeyPath) {
   nlohmann::json no_link = base;
   no_link.erase("link");
   EXPECT_EQ(config_error_of(no_link).path(), "/link");
+}
+
+// `base` with another control period and baud.
+nlohmann::json with_period(const nlohmann::json& base, double period_s, unsigned baud) {
+  nlohmann::json doc = base;
+  merge_into(doc,
+             {{"control", {{"period_s", period_s}}}, {"link", {{"serial", {{"baud", baud}}}}}});
+  return doc;
+}
+
+TEST(DaemonConfig, ControlPeriodStaysWithinWhatTheVehicleTakes) {
+  // The yaw OIC onboard is designed for the control period: its PSI_PERIOD_S range bounds it.
+  const hl_param_info* psi_period = hl_param_info_of(HL_P_PSI_PERIOD_S);
+  ASSERT_NE(psi_period, nullptr);
+  EXPECT_EQ(static_cast<float>(control::kMaxControlPeriodS), psi_period->max);
+
+  TempDir dir("hoverlink-config");
+  const auto base = load_config_document(with_key(dir, "loopback.json"));
+  EXPECT_NO_THROW((void)parse_daemon_config(with_period(base, control::kMaxControlPeriodS, 38400)));
+  EXPECT_EQ(config_error_of(with_period(base, 0.21, 38400)).path(), "/control/period_s");
+}
+
+TEST(DaemonConfig, RefusesACommandStreamThatWouldFillTheLine) {
+  TempDir dir("hoverlink-config");
+  const auto base = load_config_document(with_key(dir, "loopback.json"));
+  // A COMMAND frame on an 8N1 line: its bytes times 10 bits; at most 90 % of the line.
+  const double command_s =
+      static_cast<double>(protocol::wire_size(protocol::MessageType::command)) * 10.0 / 38400.0;
+  const double shortest_s = command_s / 0.9;
+  EXPECT_NO_THROW((void)parse_daemon_config(with_period(base, shortest_s * 1.01, 38400)));
+  const ConfigError error = config_error_of(with_period(base, shortest_s * 0.99, 38400));
+  EXPECT_EQ(error.path(), "/control/period_s");
+  EXPECT_NE(std::string(error.what()).find("parameter upload"), std::string::npos) << error.what();
+  // The same period on a faster line leaves room.
+  EXPECT_NO_THROW((void)parse_daemon_config(with_period(base, shortest_s * 0.99, 115200)));
 }
 
 TEST(DaemonConfig, KeyFileRulesFollowTheSpec) {

@@ -87,12 +87,15 @@ class DaemonProcess : public ::testing::Test {
     testing::write_json(dir_.file("daemon.json"), config);
     lab_ = std::thread([this] { io_.run(); });
   }
+
+ public:
   ~DaemonProcess() override {
     daemon_.reset();
     io_.stop();
     lab_.join();
   }
 
+ protected:
   void start_daemon() {
     daemon_ = std::make_unique<ChildProcess>(
         std::vector<std::string>{kHoverlinkd, "run", "--config", dir_.file("daemon.json")},

@@ -103,12 +103,15 @@ class Loopback : public ::testing::Test {
                {"recorder", {{"directory", dir_.file("logs")}}},
                {"logging", {{"level", "info"}, {"status_line", "off"}}}};
   }
+
+ public:
   ~Loopback() override {
     if (HasFailure() && daemon_) {
       std::cerr << "---- daemon output ----\n" << daemon_->output() << "\n";
     }
   }
 
+ protected:
   // hoverlinkd loopback with this scenario (the simulator started by the daemon).
   void start_loopback(const nlohmann::json& scenario) {
     testing::write_json(dir_.file("daemon.json"), config_);
@@ -163,6 +166,14 @@ class Loopback : public ::testing::Test {
 
   double uptime() { return status()["daemon"].value("uptime_s", 0.0); }
 
+  // Waits (up to 20 s) for the daemon to report the vehicle landed or disarmed.
+  void wait_until_on_the_ground() {
+    ASSERT_TRUE(wait_status(
+        [](const nlohmann::json& s) { return s["mode"] == "landed" || s["mode"] == "disarmed"; },
+        20s))
+        << status().dump(2);
+  }
+
   void stop_with_sigterm(std::chrono::milliseconds timeout = 30s) {
     daemon_->signal(SIGTERM);
     const auto code = daemon_->wait_exit(timeout);
@@ -188,8 +199,8 @@ void expect_airborne_before_the_fault(double uptime_s) {
       << " s: this machine is too slow for the real-time loopback tests";
 }
 
-nlohmann::json calm_scenario(nlohmann::json faults = nlohmann::json::object(),
-                             nlohmann::json safety = nullptr) {
+nlohmann::json calm_scenario(const nlohmann::json& faults = nlohmann::json::object(),
+                             const nlohmann::json& safety = nullptr) {
   nlohmann::json s = {{"scenario", {{"duration_s", 600}, {"seed", 3}, {"faults", faults}}},
                       {"sim", {{"wind", {{"crosswind", {{"enabled", false}}}}}}}};
   if (!safety.is_null()) s["safety"] = safety;
@@ -198,7 +209,7 @@ nlohmann::json calm_scenario(nlohmann::json faults = nlohmann::json::object(),
 
 TEST_F(Loopback, HoversTwentySecondsAtThirtyCentimetresThenSigtermLandsAndExitsClean) {
   start_loopback(calm_scenario());
-  take_off();
+  ASSERT_NO_FATAL_FAILURE(take_off());
   // The judged hover starts when the height loop has settled and lasts 20 s. With the shipped
   // tuning (config/control.json) the height integrator winds up during the climb (the vehicle
   // sags to about 0.15 m at the end of the take-off ramp) and then bleeds off: about 20 s
@@ -250,12 +261,9 @@ TEST_F(Loopback, OneSecondMocapDropoutHoldsThenTheVehicleLands) {
   start_loopback(calm_scenario(
       {{"mocap_dropouts", {{{"start_s", kFaultStartS}, {"end_s", kFaultStartS + 1.0}}}}},
       {{"mocap_timeout_s", 0.2}, {"mocap_hold_s", 0.5}}));
-  take_off();
-  expect_airborne_before_the_fault(uptime());
-  ASSERT_TRUE(wait_status(
-      [](const nlohmann::json& s) { return s["mode"] == "landed" || s["mode"] == "disarmed"; },
-      20s))
-      << status().dump(2);
+  ASSERT_NO_FATAL_FAILURE(take_off());
+  ASSERT_NO_FATAL_FAILURE(expect_airborne_before_the_fault(uptime()));
+  ASSERT_NO_FATAL_FAILURE(wait_until_on_the_ground());
   stop_with_sigterm();
   const auto log = read_log(dir_.file("logs"));
   // The sequence, in order: flying, hold (mocap lost), failsafe landing, landed.
@@ -281,12 +289,9 @@ TEST_F(Loopback, LinkCutLandsByTheVehiclesFailsafe) {
   // and lands; the daemon learns it when the link is back.
   start_loopback(
       calm_scenario({{"link_cuts", {{{"start_s", kFaultStartS}, {"end_s", kFaultStartS + 4.0}}}}}));
-  take_off();
-  expect_airborne_before_the_fault(uptime());
-  ASSERT_TRUE(wait_status(
-      [](const nlohmann::json& s) { return s["mode"] == "landed" || s["mode"] == "disarmed"; },
-      20s))
-      << status().dump(2);
+  ASSERT_NO_FATAL_FAILURE(take_off());
+  ASSERT_NO_FATAL_FAILURE(expect_airborne_before_the_fault(uptime()));
+  ASSERT_NO_FATAL_FAILURE(wait_until_on_the_ground());
   stop_with_sigterm();
   const auto log = read_log(dir_.file("logs"));
   // While the link was down (no downlink for downlink_timeout_s), mocap saw the vehicle come
@@ -392,7 +397,7 @@ TEST_F(Loopback, SerialPtyClosedAndReopenedIsRecoveredInFlight) {
       dir_.file("daemon.out"));
   ASSERT_TRUE(testing::wait_for([&] { return status().value("ok", false); }, 20s))
       << daemon_->output();
-  take_off();
+  ASSERT_NO_FATAL_FAILURE(take_off());
   ASSERT_TRUE(testing::wait_for([&] { return uptime() > 5.0; }, 10s));
 
   relay.reopen();

@@ -198,8 +198,15 @@ void FlightRig::take_off() {
              s["mocap"]["valid"].get<bool>();
     });
   });
-  for (const auto& [command, mode] :
-       {std::pair{"arm", ground::Mode::armed}, std::pair{"takeoff", ground::Mode::flying}}) {
+  // A struct, not a structured binding: clang 14 cannot capture bindings in the lambdas below.
+  struct Step {
+    const char* command;
+    ground::Mode mode;
+  };
+  for (const Step step :
+       {Step{"arm", ground::Mode::armed}, Step{"takeoff", ground::Mode::flying}}) {
+    const char* const command = step.command;
+    const ground::Mode mode = step.mode;
     const auto reply = on_daemon([&](app::Daemon& d) {
       return d.handle_operator({{"cmd", command}});
     });

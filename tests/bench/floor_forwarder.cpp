@@ -11,6 +11,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/system.hpp"
 #include "hoverlink/protocol.hpp"
 
 namespace hoverlink::bench {
@@ -24,7 +25,7 @@ constexpr std::size_t kReceiveBytes = 65536;  // any UDP datagram
 constexpr std::size_t kReservedTraces = 1 << 16;
 
 std::runtime_error failure(const std::string& what) {
-  return std::runtime_error("floor forwarder: " + what + ": " + std::strerror(errno));
+  return std::runtime_error("floor forwarder: " + what + ": " + errno_text(errno));
 }
 
 // 'F', the frame number in 8 hex digits, filler 'x', the 0x00 delimiter: no 0x00 inside,

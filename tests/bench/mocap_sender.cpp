@@ -9,6 +9,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/system.hpp"
+
 namespace hoverlink::bench {
 namespace {
 
@@ -36,7 +38,7 @@ MocapSender::MocapSender(MocapStreams streams, std::int32_t body_id, const std::
   if (socket_ < 0 ||
       ::bind(socket_, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
     throw std::runtime_error(std::string("mocap sender: cannot bind a UDP socket to 127.0.0.1: ") +
-                             std::strerror(errno));
+                             errno_text(errno));
   }
   daemon_sent_.reserve(streams_.max_frames);
   floor_sent_.reserve(streams_.max_frames);

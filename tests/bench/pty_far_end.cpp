@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "common/system.hpp"
+
 namespace hoverlink::bench {
 namespace {
 
@@ -18,18 +20,16 @@ constexpr std::size_t kReservedFrames = 1 << 16;
 constexpr std::size_t kReadBytes = 4096;
 
 std::runtime_error failure(const std::string& what) {
-  return std::runtime_error(what + ": " + std::strerror(errno));
+  return std::runtime_error(what + ": " + errno_text(errno));
 }
 
 }  // namespace
 
 PtyFarEnd::PtyFarEnd(std::string link) : link_(std::move(link)) {
   // Blocking master: the reader sleeps in read(2). Close-on-exec: no child may keep it.
-  master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_CLOEXEC);
-  if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0) {
-    throw failure("cannot create a pty");
-  }
-  slave_path_ = ::ptsname(master_);
+  auto pty = open_pty_master(O_RDWR | O_NOCTTY | O_CLOEXEC);
+  master_ = pty.fd;
+  slave_path_ = std::move(pty.slave_path);
   held_slave_ = ::open(slave_path_.c_str(), O_RDWR | O_NOCTTY | O_CLOEXEC);
   if (held_slave_ < 0) {
     throw failure("cannot open " + slave_path_);

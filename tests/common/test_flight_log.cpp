@@ -80,6 +80,23 @@ TEST(FlightLog, WrongRowWidthIsAnError) {
   EXPECT_THROW(log.row(0.0, row), std::invalid_argument);
 }
 
+TEST(FlightLog, AFullDiskIsAnErrorNotASilentLoss) {
+  // /dev/full takes the open and refuses every write with ENOSPC, like a full disk; the link
+  // keeps the sidecar beside it in the temporary directory.
+  const auto path = temp_csv("flightlog-full.csv");
+  std::filesystem::remove(path);
+  std::filesystem::create_symlink("/dev/full", path);
+  try {
+    FlightLog log(path, {"t", "z"}, {{"version", "test"}});
+    ADD_FAILURE() << "a log on a full disk was created without an error";
+  } catch (const std::runtime_error& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find(path), std::string::npos) << message;
+    EXPECT_NE(message.find("No space left on device"), std::string::npos) << message;
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(FlightLog, UncreatablePathNamesIt) {
   try {
     FlightLog log("/nonexistent-dir/flight.csv", {"t"}, nlohmann::json::object());

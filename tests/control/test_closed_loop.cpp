@@ -32,9 +32,9 @@ struct FlightRun {
 };
 
 // Hover at (0, 0, 0.3) with a disturbance acceleration `d` on `axis` during [t0, t1).
-FlightRun hover_with_disturbance(ControllerKind kind, ControlConfig config, const VehicleLimits& v,
-                                 int axis, double d, double t0, double t1, double duration,
-                                 double psi = 0.0) {
+FlightRun hover_with_disturbance(ControllerKind kind, const ControlConfig& config,
+                                 const VehicleLimits& v, int axis, double d, double t0, double t1,
+                                 double duration, double psi = 0.0) {
   const ControlDesign design = design_controllers(config, v.gravity);
   auto controller = make_controller(kind, config, design, v);
   FlightRun r;
@@ -122,6 +122,22 @@ TEST(ClosedLoop, PidRemovesConstantDisturbancesToo) {
 // error of the other sign once it ends is at most 30 % of the peak error, and at most 5 % (+5
 // mm) above the same loop's recovery overshoot without saturation; without conditional
 // integration it is clearly larger (1.5x and more).
+// Anti-windup's promise after a saturating disturbance: the recovery overshoots little (no more
+// than the unsaturated loop's), much less than without it, and the position error goes to zero.
+void expect_bounded_recovery(const char* disturbance, ControllerKind kind, const FlightRun& with,
+                             const FlightRun& without, const FlightRun& unsaturated) {
+  ASSERT_EQ(unsaturated.saturated_steps, 0) << disturbance << " " << to_string(kind);
+  std::printf(
+      "%s %s: peak %.3f m; recovery overshoot %.3f m with anti-windup, %.3f m without, %.3f m "
+      "unsaturated\n",
+      to_string(kind), disturbance, with.peak, with.overshoot, without.overshoot,
+      unsaturated.overshoot);
+  EXPECT_LE(with.overshoot, 0.30 * with.peak);
+  EXPECT_LE(with.overshoot, 1.05 * unsaturated.overshoot + 0.005);
+  EXPECT_GT(without.overshoot, 1.5 * with.overshoot);
+  EXPECT_LT(position_error(with), 1e-3);
+}
+
 TEST(ClosedLoop, AntiWindupBoundsTheRecoveryAfterATiltSaturatingGust) {
   for (const ControllerKind kind : {ControllerKind::oic, ControllerKind::pid}) {
     ControlConfig c = default_control_config();
@@ -135,15 +151,7 @@ TEST(ClosedLoop, AntiWindupBoundsTheRecoveryAfterATiltSaturatingGust) {
         hover_with_disturbance(kind, linear, vehicle(), 0, 4.5, 5.0, 6.0, 60.0);
     ASSERT_GT(with.saturated_steps, 10) << to_string(kind);
     ASSERT_GT(with.frozen_steps, 10);
-    ASSERT_EQ(unsaturated.saturated_steps, 0);
-    std::printf(
-        "%s gust: peak %.3f m; recovery overshoot %.3f m with anti-windup, %.3f m without, "
-        "%.3f m unsaturated\n",
-        to_string(kind), with.peak, with.overshoot, without.overshoot, unsaturated.overshoot);
-    EXPECT_LE(with.overshoot, 0.30 * with.peak);
-    EXPECT_LE(with.overshoot, 1.05 * unsaturated.overshoot + 0.005);
-    EXPECT_GT(without.overshoot, 1.5 * with.overshoot);
-    EXPECT_LT(position_error(with), 1e-3);
+    expect_bounded_recovery("gust", kind, with, without, unsaturated);
   }
 }
 
@@ -158,15 +166,7 @@ TEST(ClosedLoop, AntiWindupBoundsTheRecoveryAfterAThrustSaturatingDowndraft) {
     const FlightRun unsaturated = hover_with_disturbance(kind, default_control_config(),
                                                          vehicle(10.0), 2, -4.5, 5.0, 7.0, 120.0);
     ASSERT_GT(with.saturated_steps, 10) << to_string(kind);
-    ASSERT_EQ(unsaturated.saturated_steps, 0);
-    std::printf(
-        "%s downdraft: peak %.3f m; recovery overshoot %.3f m with anti-windup, %.3f m "
-        "without, %.3f m unsaturated\n",
-        to_string(kind), with.peak, with.overshoot, without.overshoot, unsaturated.overshoot);
-    EXPECT_LE(with.overshoot, 0.30 * with.peak);
-    EXPECT_LE(with.overshoot, 1.05 * unsaturated.overshoot + 0.005);
-    EXPECT_GT(without.overshoot, 1.5 * with.overshoot);
-    EXPECT_LT(position_error(with), 1e-3);
+    expect_bounded_recovery("downdraft", kind, with, without, unsaturated);
   }
 }
 

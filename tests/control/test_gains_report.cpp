@@ -13,8 +13,14 @@ namespace {
 
 const std::string kDefaultConfig = std::string(HOVERLINK_SOURCE_DIR) + "/config/control.json";
 
+// Runs a shell command line and returns system()'s status.
+int run_shell(const std::string& line) {
+  // NOLINTNEXTLINE(concurrency-mt-unsafe): this test has one thread, nothing can race system()
+  return std::system(line.c_str());
+}
+
 std::string write_temp(const std::string& name, const std::string& text) {
-  const std::string path = ::testing::TempDir() + name;
+  std::string path = ::testing::TempDir() + name;
   std::ofstream(path) << text;
   return path;
 }
@@ -105,16 +111,13 @@ TEST(GainsReport, ConfigErrorsExitNonZero) {
 TEST(GainsReport, TheProgramRunsAndFailsLikeTheFunction) {
   const std::string program = std::string(HOVERLINK_BINARY_DIR) + "/daemon/control/hoverlink-gains";
   const std::string log = ::testing::TempDir() + "gains.out";
-  EXPECT_EQ(
-      std::system((program + " --config " + kDefaultConfig + " --json > " + log + " 2>&1").c_str()),
-      0);
+  EXPECT_EQ(run_shell(program + " --config " + kDefaultConfig + " --json > " + log + " 2>&1"), 0);
   std::ifstream in(log);
   const nlohmann::json j = nlohmann::json::parse(in);
   EXPECT_NEAR(j["oic"]["z"]["K"][0].get<double>(), 0.424756, 1e-6);
   const std::string literal =
       write_temp("literal2.json", R"({"control": {"form": "paper_literal"}})");
-  const int status =
-      std::system((program + " --config " + literal + " > " + log + " 2>&1").c_str());
+  const int status = run_shell(program + " --config " + literal + " > " + log + " 2>&1");
   EXPECT_NE(status, 0);
   std::ifstream in2(log);
   const std::string text((std::istreambuf_iterator<char>(in2)), std::istreambuf_iterator<char>());

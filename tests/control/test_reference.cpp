@@ -14,7 +14,8 @@ void expect_smooth(const ReferenceGenerator& g, double t0, double t1, double v_m
                    double v_max_z, double a_max) {
   const double h = 0.001;
   Reference previous = g.sample(t0);
-  for (double t = t0 + h; t <= t1; t += h) {
+  for (int k = 0; t0 + (k + 1) * h <= t1; ++k) {
+    const double t = t0 + (k + 1) * h;  // an integer count: time does not drift by adding the step
     const Reference r = g.sample(t);
     // Position and velocity continuous (a jump would show as a large step).
     EXPECT_LT((r.position - previous.position).norm(), 1.01 * h * std::max(v_max_xy, v_max_z) * 2.0)
@@ -43,7 +44,8 @@ TEST(Reference, TakeoffClimbsAtTheClimbRateToTheHoverHeight) {
   EXPECT_EQ(g.sample(10.0).velocity, Eigen::Vector3d::Zero());
   // 0.25 m at 0.45 m/s with 1 m/s^2: triangular (peak sqrt(a d) = 0.5 > 0.45 -> trapezoid?)
   double peak = 0.0;
-  for (double t = 10.0; t < 13.0; t += 0.001) {
+  for (int k = 0; 10.0 + k * 0.001 < 13.0; ++k) {
+    const double t = 10.0 + k * 0.001;
     peak = std::max(peak, g.sample(t).velocity.z());
     EXPECT_NEAR(g.sample(t).position.x(), 0.4, 1e-15);
   }
@@ -62,7 +64,8 @@ TEST(Reference, PaperRampIsTheLimitOfLargeAcceleration) {
   ReferenceGenerator g(c);
   g.takeoff(0.0, {0.0, 0.0, 0.0});
   // z_ref = 0.45 t until 0.3 m (the paper), within the short acceleration phases.
-  for (double t = 0.05; t < 0.6; t += 0.05) {
+  for (int k = 0; 0.05 + k * 0.05 < 0.6; ++k) {
+    const double t = 0.05 + k * 0.05;
     EXPECT_NEAR(g.sample(t).position.z(), 0.45 * t, 0.006) << t;
     EXPECT_NEAR(g.sample(t).velocity.z(), 0.45, 1e-9) << t;
   }
@@ -87,7 +90,8 @@ TEST(Reference, GotoMidMoveIsContinuous) {
   EXPECT_EQ(g.phase(20.0), FlightPhase::hover);
   // Going down uses the descent rate.
   double fastest = 0.0;
-  for (double t = 3.0; t < 12.0; t += 0.01) {
+  for (int k = 0; 3.0 + k * 0.01 < 12.0; ++k) {
+    const double t = 3.0 + k * 0.01;
     fastest = std::min(fastest, g.sample(t).velocity.z());
   }
   EXPECT_NEAR(fastest, -c.descent_rate_mps, 1e-3);
@@ -102,7 +106,8 @@ TEST(Reference, LandingDescendsBelowTheGroundHeightAndEnds) {
   EXPECT_EQ(g.phase(3.6), FlightPhase::landing);
   const Reference start = g.sample(3.5);
   double x_max = start.position.x();
-  for (double t = 3.5; t < 10.0; t += 0.001) {
+  for (int k = 0; 3.5 + k * 0.001 < 10.0; ++k) {
+    const double t = 3.5 + k * 0.001;
     const Reference r = g.sample(t);
     EXPECT_GE(r.position.x(), x_max - 1e-12);  // monotone: no reversal
     x_max = std::max(x_max, r.position.x());
@@ -119,7 +124,8 @@ TEST(Reference, AxisProfileFromAnyStartState) {
   const double h = 0.001;
   AxisProfile::Sample prev = p.at(0.0);
   EXPECT_EQ(prev.v, -1.5);
-  for (double t = h; t < p.end_time() + 1.0; t += h) {
+  for (int k = 0; (k + 1) * h < p.end_time() + 1.0; ++k) {
+    const double t = (k + 1) * h;
     const AxisProfile::Sample s = p.at(t);
     EXPECT_LT(std::abs(s.v - prev.v), 1.01 * h * 1.0);
     EXPECT_LT(std::abs(s.p - prev.p - 0.5 * h * (s.v + prev.v)), 1e-6);
@@ -130,7 +136,8 @@ TEST(Reference, AxisProfileFromAnyStartState) {
   // Overshooting start (moving toward the target too fast to stop): brake past it and return.
   p.plan(0.0, 0.0, 2.0, 0.5, 0.5, 1.0);
   double furthest = 0.0;
-  for (double t = 0.0; t < p.end_time(); t += 0.01) {
+  for (int k = 0; k * 0.01 < p.end_time(); ++k) {
+    const double t = k * 0.01;
     furthest = std::max(furthest, p.at(t).p);
   }
   EXPECT_NEAR(furthest, 2.0, 1e-3);  // v^2 / 2a

@@ -56,7 +56,9 @@ if(CMAKE_C_COMPILER_ID STREQUAL "GNU" AND NOT HOVERLINK_FUZZ)
   set_tests_properties(shim_stack PROPERTIES LABELS unit)
 endif()
 
+# The vehicle's half of the link decoder (the shim's frame handling), as long as the ground's.
 hoverlink_add_fuzzer(fuzz_shim
+  MIN_SECONDS 30
   SOURCES fuzz_shim.cpp
   LIBS ${shim_test_libs}
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_shim)

@@ -145,7 +145,7 @@ class Rig {
   void pump() {
     if (!drain_downlink) return;
     std::uint8_t buf[512];
-    std::size_t n;
+    std::size_t n = 0;
     while ((n = hl_host_serial_take(v_.get(), buf, sizeof buf)) > 0) {
       for (std::size_t i = 0; i < n; ++i) {
         hl_rx_frame f{};
@@ -187,8 +187,9 @@ class Rig {
     for (int i = 0; i < max_ticks; ++i) {
       tick();
       if (shim().link.in_session && ground_.in_session &&
-          shim().link.session_g == ground_.session_g)
+          shim().link.session_g == ground_.session_g) {
         return true;
+      }
     }
     return false;
   }
@@ -228,6 +229,13 @@ class Rig {
     return seal(HL_MSG_PARAMS, p);
   }
 
+  // PARAMS frame carrying page `page` of the set `set`.
+  Bytes set_page_frame(std::uint8_t generation, std::uint8_t page,
+                       const std::array<float, HL_PARAM_COUNT>& set,
+                       std::uint8_t page_count = HL_PARAM_PAGES) {
+    return params_frame(generation, page, &set[std::size_t{page} * HL_PARAMS_PER_PAGE], page_count);
+  }
+
   // PARAMS_ACKs received so far.
   std::vector<hl_params_ack> acks() const {
     std::vector<hl_params_ack> out;
@@ -251,7 +259,7 @@ class Rig {
   // Uploads a whole set, one page per tick; returns true if the last ACK says APPLIED.
   bool upload(const std::array<float, HL_PARAM_COUNT>& p, std::uint8_t generation = 1) {
     for (std::uint8_t page = 0; page < HL_PARAM_PAGES; ++page) {
-      feed(params_frame(generation, page, &p[page * HL_PARAMS_PER_PAGE]));
+      feed(set_page_frame(generation, page, p));
       tick();
     }
     for (int i = 0; i < 20; ++i) tick();

@@ -181,8 +181,9 @@ TEST(ShimLink, FramesOfAnEarlierSessionAreRefused) {
   hl_link_init(&rig.ground(), HL_ROLE_GROUND, shimtest::kKey.data(), 0);
   for (int i = 0;
        i < 250 && !(rig.ground().in_session && rig.shim().link.session_g == rig.ground().session_g);
-       ++i)
+       ++i) {
     rig.tick();
+  }
   ASSERT_EQ(rig.shim().link.session_g, rig.ground().session_g);
   const std::uint32_t auth = rig.shim().link.counters.auth_failures;
   rig.feed(old_kill);
@@ -286,7 +287,7 @@ TEST(ShimLink, OutputNeverExceedsWhatTheLineCarriesAndDropsAreCounted) {
     if (t % 50 == 0) {
       rig.command(0.0f, 0);
       for (int k = 0; k < 10; ++k) {
-        rig.feed(rig.params_frame(1, 5, &p[5 * HL_PARAMS_PER_PAGE]));  // a resend: APPLIED
+        rig.feed(rig.set_page_frame(1, 5, p));  // a resend: APPLIED
         ++fed;
       }
     }
@@ -340,7 +341,7 @@ TEST(ShimLink, EveryParamsPageGetsAnAckEvenInABurst) {
   const auto p = default_params();
   Bytes burst;
   for (std::uint8_t page = 0; page < HL_PARAM_PAGES; ++page) {
-    const Bytes f = rig.params_frame(1, page, &p[page * HL_PARAMS_PER_PAGE]);
+    const Bytes f = rig.set_page_frame(1, page, p);
     burst.insert(burst.end(), f.begin(), f.end());
   }
   rig.feed(burst);  // 270 bytes at once: more than one loop pass reads

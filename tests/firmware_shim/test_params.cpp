@@ -2,6 +2,9 @@
 // generation applied at once (never a mix), refusals with the right status and slot.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <bit>
+#include <cstdint>
 #include <cstring>
 
 #include "shim_rig.hpp"
@@ -13,14 +16,16 @@ namespace {
 
 void send_page(Rig& rig, std::uint8_t gen, std::uint8_t page,
                const std::array<float, HL_PARAM_COUNT>& p, std::uint8_t count = HL_PARAM_PAGES) {
-  rig.feed(
-      rig.params_frame(gen, page, &p[static_cast<std::size_t>(page) * HL_PARAMS_PER_PAGE], count));
+  rig.feed(rig.set_page_frame(gen, page, p, count));
   rig.tick();
   rig.tick();
 }
 
+// Bit for bit: the shim must hold exactly what went over the wire.
 bool same_set(const float* a, const std::array<float, HL_PARAM_COUNT>& b) {
-  return std::memcmp(a, b.data(), sizeof(float) * HL_PARAM_COUNT) == 0;
+  return std::equal(b.begin(), b.end(), a, [](float x, float y) {
+    return std::bit_cast<std::uint32_t>(x) == std::bit_cast<std::uint32_t>(y);
+  });
 }
 
 }  // namespace

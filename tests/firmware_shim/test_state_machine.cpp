@@ -8,7 +8,6 @@
 #include "shim_rig.hpp"
 
 using shimtest::default_params;
-using shimtest::kG;
 using shimtest::Rig;
 
 namespace {
@@ -69,7 +68,7 @@ TEST(ShimStates, ArmingIsRefusedWithoutParameters) {
   // the request stays pending while ARM is held: the set arriving arms the vehicle
   const auto p = default_params();
   for (std::uint8_t page = 0; page < HL_PARAM_PAGES; ++page) {
-    rig.feed(rig.params_frame(1, page, &p[page * HL_PARAMS_PER_PAGE]));
+    rig.feed(rig.set_page_frame(1, page, p));
     rig.run(50, 0.0f, ARM);
   }
   EXPECT_EQ(rig.state(), HL_SHIM_ARMED);

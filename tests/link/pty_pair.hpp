@@ -13,16 +13,16 @@
 #include <string>
 #include <vector>
 
+#include "common/system.hpp"
+
 namespace hoverlink::testing {
 
 class PtyPair {
  public:
   PtyPair() {
-    master_ = ::posix_openpt(O_RDWR | O_NOCTTY | O_NONBLOCK);
-    if (master_ < 0 || ::grantpt(master_) != 0 || ::unlockpt(master_) != 0) {
-      throw std::runtime_error("cannot create a pty");
-    }
-    slave_path_ = ::ptsname(master_);
+    auto pty = open_pty_master(O_RDWR | O_NOCTTY | O_NONBLOCK);
+    master_ = pty.fd;
+    slave_path_ = std::move(pty.slave_path);
   }
   PtyPair(const PtyPair&) = delete;
   PtyPair& operator=(const PtyPair&) = delete;

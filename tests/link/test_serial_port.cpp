@@ -42,6 +42,13 @@ struct Recorder {
   }
 };
 
+// What the far end reads for the first frame after an open: 0x00, then the frame.
+std::vector<std::uint8_t> with_leading_delimiter(const std::vector<std::uint8_t>& frame) {
+  std::vector<std::uint8_t> bytes{0x00};
+  bytes.insert(bytes.end(), frame.begin(), frame.end());
+  return bytes;
+}
+
 SerialPortConfig config_for(const std::string& device) {
   SerialPortConfig config;
   config.device = device;
@@ -63,11 +70,15 @@ TEST(SerialPort, OpensReadsAndWritesWholeFrames) {
   ASSERT_TRUE(run_until(io, [&] { return recorder.bytes.size() == 4; }));
   EXPECT_EQ(recorder.bytes, (std::vector<std::uint8_t>{0x01, 0x02, 0x00, 0x7E}));
 
+  // The first frame after the open goes out behind one delimiter (SPEC §2), in the same write;
+  // the next ones as they are.
   const std::vector<std::uint8_t> frame{0x05, 0x11, 0x22, 0x33, 0x00};
   EXPECT_EQ(port.write_frame(frame), WriteResult::written);
+  EXPECT_EQ(pty.read(frame.size() + 1, 2000ms), with_leading_delimiter(frame));
+  EXPECT_EQ(port.write_frame(frame), WriteResult::written);
   EXPECT_EQ(pty.read(frame.size(), 2000ms), frame);
-  EXPECT_EQ(port.stats().frames_out, 1U);
-  EXPECT_EQ(port.stats().bytes_out, frame.size());
+  EXPECT_EQ(port.stats().frames_out, 2U);
+  EXPECT_EQ(port.stats().bytes_out, 2 * frame.size() + 1);
   EXPECT_EQ(port.stats().bytes_in, 4U);
 }
 
@@ -83,7 +94,7 @@ TEST(SerialPort, RawModePassesEveryByteValueUnchanged) {
   }
   // Raw mode matters here: CR/LF translation, XON/XOFF or a line discipline would alter these.
   EXPECT_EQ(port.write_frame(all), WriteResult::written);
-  EXPECT_EQ(pty.read(all.size(), 2000ms), all);
+  EXPECT_EQ(pty.read(all.size() + 1, 2000ms), with_leading_delimiter(all));
 }
 
 TEST(SerialPort, MissingDeviceIsRetriedWithBackoffAndOpensWhenItAppears) {
@@ -134,7 +145,8 @@ TEST(SerialPort, PeerClosedIsNoticedAndTheNewPeerIsReopened) {
   ASSERT_TRUE(run_until(io, [&] { return recorder.bytes.size() == 2; }));
   const std::vector<std::uint8_t> frame{0x09, 0x08, 0x00};
   EXPECT_EQ(port.write_frame(frame), WriteResult::written);
-  EXPECT_EQ(second.read(frame.size(), 2000ms), frame);
+  EXPECT_EQ(second.read(frame.size() + 1, 2000ms), with_leading_delimiter(frame))
+      << "a reopened port starts with a delimiter again";
   std::filesystem::remove(link);
 }
 

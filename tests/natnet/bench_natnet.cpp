@@ -27,7 +27,7 @@ std::vector<std::uint8_t> frame(Version v, int bodies) {
 void hot_path(benchmark::State& state, Version v, int bodies) {
   const auto d = frame(v, bodies);
   const auto rx = std::chrono::steady_clock::now();
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     auto info = scan_frame(d, v);
     if (!info) {
       state.SkipWithError("frame rejected");
@@ -48,7 +48,7 @@ void hot_path(benchmark::State& state, Version v, int bodies) {
 
 void full_decode(benchmark::State& state, Version v, int bodies) {
   const auto d = frame(v, bodies);
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     auto f = decode_frame(d, v);
     benchmark::DoNotOptimize(f);
   }

@@ -4,8 +4,10 @@
 // control bytes the target reads (version index, strict flag). Regenerate with
 //   build/<dir>/tests/natnet/natnet_make_corpus tests/natnet/corpus/fuzz_natnet_parser
 //       tests/natnet/corpus/fuzz_natnet_capture   (one command line)
-#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <stdexcept>
 #include <string>
 
 #include "natnet/encoder.hpp"
@@ -19,17 +21,21 @@ namespace {
 const Version kVersions[] = {{2, 5, 0, 0}, {2, 6, 0, 0}, {2, 7, 0, 0}, {2, 9, 0, 0}, {2, 11, 0, 0},
                              {3, 0, 0, 0}, {3, 1, 0, 0}, {4, 0, 0, 0}, {4, 1, 0, 0}, {4, 2, 0, 0}};
 
+// Writes `bytes` to `path`, or throws naming it.
+void write_file(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  if (!out) {
+    throw std::runtime_error("cannot write " + path.string());
+  }
+}
+
 void write(const std::filesystem::path& dir, const std::string& name, std::uint8_t version_index,
            const std::vector<std::uint8_t>& d) {
   std::vector<std::uint8_t> out = {version_index, 1};
   out.insert(out.end(), d.begin(), d.end());
-  std::FILE* f = std::fopen((dir / name).c_str(), "wb");
-  if (f == nullptr) {
-    std::perror(name.c_str());
-    std::exit(1);
-  }
-  std::fwrite(out.data(), 1, out.size(), f);
-  std::fclose(f);
+  write_file(dir / name, out);
 }
 }  // namespace
 
@@ -79,9 +85,7 @@ void write_capture_seeds(const std::filesystem::path& dir) {
   const auto info = test::read_file(src / "frame-motive-1.9.0-000.bin");
   const auto frame = test::read_file(src / "frame-motive-1.9.0-001.bin");
   auto save = [&](const std::string& name, const std::vector<std::uint8_t>& bytes) {
-    std::FILE* f = std::fopen((dir / name).c_str(), "wb");
-    std::fwrite(bytes.data(), 1, bytes.size(), f);
-    std::fclose(f);
+    write_file(dir / name, bytes);
   };
   std::vector<std::uint8_t> eth = {1, 0, 1, 0, 0x5e, 0x7f, 0x2a, 0x63,
                                    2, 0, 0, 0, 0,    1,    0x08, 0x00};
@@ -100,7 +104,7 @@ void write_capture_seeds(const std::filesystem::path& dir) {
 
 int main(int argc, char** argv) {
   if (argc != 2 && argc != 3) {
-    std::fprintf(stderr, "usage: %s PARSER_DIR [CAPTURE_DIR]\n", argv[0]);
+    std::cerr << "usage: " << argv[0] << " PARSER_DIR [CAPTURE_DIR]\n";
     return 2;
   }
   if (argc == 3) {
@@ -118,8 +122,9 @@ int main(int argc, char** argv) {
                             "tests/fixtures/natnet-v2" / file));
     }
   }
-  for (std::uint8_t i = 0; i < std::size(kVersions); ++i) {
-    const Version v = kVersions[i];
+  for (std::size_t index = 0; index < std::size(kVersions); ++index) {
+    const Version v = kVersions[index];
+    const auto i = static_cast<std::uint8_t>(index);  // the control byte
     const std::string tag = std::to_string(v.major) + "." + std::to_string(v.minor);
     std::vector<std::uint8_t> d;
     encode_frame(test::rich_frame(), v, d);

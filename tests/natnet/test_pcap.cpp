@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "natnet/tool/json_output.hpp"
@@ -129,8 +130,16 @@ Capture scenario(int dlt) {
   return c;
 }
 
+// Writes `bytes` to `path`; a failed write fails the test.
+void write_bytes(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  EXPECT_TRUE(out.good()) << "cannot write " << path;
+}
+
 std::filesystem::path write_pcap(int dlt, const Capture& c, const std::string& name) {
-  const auto path =
+  auto path =
       std::filesystem::temp_directory_path() / (name + "-" + std::to_string(::getpid()) + ".pcap");
   std::unique_ptr<pcap_t, decltype(&pcap_close)> dead(pcap_open_dead(dlt, 65535), &pcap_close);
   pcap_dumper_t* dumper = pcap_dump_open(dead.get(), path.c_str());
@@ -189,12 +198,9 @@ std::filesystem::path write_pcapng(int dlt, const Capture& c, const std::string&
     out.resize(out.size() + padded - f.size());
     u32(len);
   }
-  const auto path = std::filesystem::temp_directory_path() /
-                    (name + "-" + std::to_string(::getpid()) + ".pcapng");
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  EXPECT_NE(file, nullptr);
-  std::fwrite(out.data(), 1, out.size(), file);
-  std::fclose(file);
+  auto path = std::filesystem::temp_directory_path() /
+              (name + "-" + std::to_string(::getpid()) + ".pcapng");
+  write_bytes(path, out);
   return path;
 }
 
@@ -333,12 +339,7 @@ TEST(NatNetCli, DumpsACaptureAndNeverCrashes) {
   // A file of garbage as a datagram, with and without a version.
   const auto junk =
       std::filesystem::temp_directory_path() / ("natnet-junk-" + std::to_string(::getpid()));
-  {
-    std::FILE* f = std::fopen(junk.c_str(), "wb");
-    const std::uint8_t bytes[] = {7, 0, 4, 0, 0xFF, 0xFF, 0xFF, 0xFF};
-    std::fwrite(bytes, 1, sizeof bytes, f);
-    std::fclose(f);
-  }
+  { write_bytes(junk, {7, 0, 4, 0, 0xFF, 0xFF, 0xFF, 0xFF}); }
   const std::string e = run("dump --version 4.1 " + junk.string(), status);
   EXPECT_EQ(WEXITSTATUS(status), 1);
   EXPECT_EQ(json::parse(e)["error"]["kind"], "truncated");

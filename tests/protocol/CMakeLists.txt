@@ -37,7 +37,9 @@ if(HOVERLINK_TESTS)
   set_tests_properties(protocol.freestanding PROPERTIES LABELS unit)
 endif()
 
+# Issue #2 asks for the link decoder to be fuzzed for at least 30 s on every run of scripts/test.
 hoverlink_add_fuzzer(fuzz_protocol_decoder
+  MIN_SECONDS 30
   SOURCES fuzz_protocol_decoder.cpp
   LIBS hoverlink_protocol
   CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/corpus/fuzz_protocol_decoder)

@@ -41,7 +41,7 @@ void BM_CommandEncode(benchmark::State& state) {
   std::uint8_t payload[HL_COMMAND_PAYLOAD];
   std::uint8_t out[HL_MAX_WIRE_FRAME + 1];
   int i = 0;
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     const hl_command c = command_of(i++);
     hl_command_pack(&c, payload);
     benchmark::DoNotOptimize(
@@ -60,7 +60,7 @@ void BM_TelemetryEncode(benchmark::State& state) {
   std::uint8_t payload[HL_TELEMETRY_PAYLOAD];
   std::uint8_t out[HL_MAX_WIRE_FRAME + 1];
   int i = 0;
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     const hl_telemetry t = telemetry_of(i++);
     hl_telemetry_pack(&t, payload);
     benchmark::DoNotOptimize(
@@ -96,7 +96,7 @@ void decode_bench(benchmark::State& state) {
   }
   std::size_t k = 0;
   std::int64_t bytes = 0;
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     if (k == frames.size()) {
       k = 0;
       rx.rx_last = rx_start.rx_last;
@@ -140,7 +140,7 @@ void BM_DecoderGarbage(benchmark::State& state) {
   for (auto& b : noise) {
     b = static_cast<std::uint8_t>(rng());
   }
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     for (const std::uint8_t b : noise) {
       benchmark::DoNotOptimize(hl_link_receive_byte(&p.vehicle, b, nullptr));
     }
@@ -162,7 +162,7 @@ void BM_EndpointCommandRoundTrip(benchmark::State& state) {
   const auto sync = ground.send_sync(challenge, 0x1234u, buf);
   vehicle.feed(sync.frame, [](const Received&) {});
   int i = 0;
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     const Sent s = ground.send(command_of(i++), buf);
     vehicle.feed(s.frame, [&](const Received& r) { benchmark::DoNotOptimize(r.message); });
   }
@@ -173,7 +173,7 @@ BENCHMARK(BM_EndpointCommandRoundTrip);
 void BM_SipHash23Bytes(benchmark::State& state) {  // a COMMAND's MAC input
   std::uint8_t key[16] = {};
   std::uint8_t msg[23] = {};
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     msg[0] = static_cast<std::uint8_t>(msg[0] + 1);
     benchmark::DoNotOptimize(hl_siphash24(key, msg, sizeof msg));
   }
@@ -183,7 +183,7 @@ BENCHMARK(BM_SipHash23Bytes);
 
 void BM_Crc16_44Bytes(benchmark::State& state) {  // a TELEMETRY inner frame
   std::uint8_t msg[44] = {};
-  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores)
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     msg[0] = static_cast<std::uint8_t>(msg[0] + 1);
     benchmark::DoNotOptimize(hl_crc16(msg, sizeof msg));
   }

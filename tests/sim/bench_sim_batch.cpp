@@ -14,7 +14,7 @@ namespace {
 
 void BM_BatchSetup(benchmark::State& state) {
   const BatchSetup setup = testing::setup_of("paper-crosswind");
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     BatchRunner runner(setup);
     benchmark::DoNotOptimize(runner.time());
   }
@@ -27,7 +27,7 @@ void run_paper(benchmark::State& state, bool with_log) {
       with_log ? (std::filesystem::temp_directory_path() / "hoverlink-bench-batch.csv").string()
                : std::string();
   double simulated = 0.0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     state.PauseTiming();
     auto runner = std::make_unique<BatchRunner>(setup);
     state.ResumeTiming();

@@ -50,7 +50,8 @@ TEST(VehicleParams, DefaultFileParsesAndHovers) {
 TEST(VehicleParams, ThrustCurveIsTheRotorModelAndInvertsExactly) {
   const VehicleParams v = load_vehicle_params(kSource + "/config/vehicle.json");
   const ThrustCurve c = thrust_curve(v);
-  for (double d = 0.0; d <= 1.0; d += 0.125) {
+  for (int k = 0; k <= 8; ++k) {
+    const double d = 0.125 * k;
     const double pwm = pwm_from_duty(v.motor, d);
     const double w = steady_rotor_speed_rad_s(v.motor, pwm);
     EXPECT_NEAR(c.thrust_N(d), v.rotor.thrust_coefficient_N_s2 * w * w, 1e-12);
@@ -62,7 +63,9 @@ TEST(VehicleParams, ThrustCurveIsTheRotorModelAndInvertsExactly) {
   // The shim's parameterisation, d' = (pwm - pwm_stop) / (pwm_max - pwm_stop): same thrust at
   // every running pulse.
   const ThrustCurve s = thrust_curve_over(v, v.motor.pwm_stop_us);
-  for (double pwm = v.motor.pwm_min_us; pwm <= v.motor.pwm_max_us; pwm += 50.0) {
+  const int pulses = static_cast<int>((v.motor.pwm_max_us - v.motor.pwm_min_us) / 50.0);
+  for (int k = 0; k <= pulses; ++k) {
+    const double pwm = v.motor.pwm_min_us + 50.0 * k;
     const double dp = (pwm - v.motor.pwm_stop_us) / (v.motor.pwm_max_us - v.motor.pwm_stop_us);
     EXPECT_NEAR(s.a0 + s.a1 * dp + s.a2 * dp * dp, c.thrust_N(duty_from_pwm(v.motor, pwm)), 1e-12);
   }

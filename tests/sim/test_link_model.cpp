@@ -182,11 +182,13 @@ std::vector<TimedByte> traffic(std::uint64_t seed, double advance_step) {
       c, {.bit_flip_probability = 0.05, .insert_probability = 0.01, .delete_probability = 0.01},
       seed);
   std::vector<TimedByte> out;
-  double t = 0.0;
+  std::int64_t fine_steps = 0;  // advance_step apart, up to the next write
   for (int k = 0; k < 40; ++k) {
     const double t_write = 0.05 * k;
     if (advance_step > 0) {
-      for (; t < t_write; t += advance_step) d.advance_to(t, out);
+      while (static_cast<double>(fine_steps) * advance_step < t_write) {
+        d.advance_to(static_cast<double>(fine_steps++) * advance_step, out);
+      }
     }
     d.write(t_write, bytes(20 + static_cast<std::size_t>(k % 7) * 9, static_cast<std::uint8_t>(k)));
   }

@@ -1,9 +1,12 @@
 // Plant physics: free fall, hover, conservation laws, rotation and torque conventions, rotor
 // lag, wind, ground contact, determinism, battery.
+#include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <cstring>
 #include <numbers>
+#include <span>
 
 #include <gtest/gtest.h>
 
@@ -431,17 +434,25 @@ PlantState run_seeded(std::uint64_t seed, int steps) {
   return world.state();
 }
 
+// Bitwise, not ==: determinism means the same bits (== would equate -0 and 0 and fail on NaN).
+bool same_bits(std::span<const double> x, std::span<const double> y) {
+  return std::ranges::equal(x, y, [](double p, double q) {
+    return std::bit_cast<std::uint64_t>(p) == std::bit_cast<std::uint64_t>(q);
+  });
+}
+
+template <typename Vector>
+std::span<const double> values(const Vector& v) {
+  return {v.data(), static_cast<std::size_t>(v.size())};
+}
+
 bool bitwise_equal(const PlantState& a, const PlantState& b) {
-  auto same = [](const auto& x, const auto& y) {
-    return std::memcmp(x.data(), y.data(), sizeof(double) * static_cast<std::size_t>(x.size())) ==
-           0;
-  };
-  return same(a.position_m, b.position_m) && same(a.velocity_m_s, b.velocity_m_s) &&
-         same(a.attitude.coeffs(), b.attitude.coeffs()) &&
-         same(a.body_rate_rad_s, b.body_rate_rad_s) &&
-         std::memcmp(a.rotor_speed_rad_s.data(), b.rotor_speed_rad_s.data(),
-                     sizeof(a.rotor_speed_rad_s)) == 0 &&
-         std::memcmp(&a.charge_used_C, &b.charge_used_C, sizeof(double)) == 0;
+  return same_bits(values(a.position_m), values(b.position_m)) &&
+         same_bits(values(a.velocity_m_s), values(b.velocity_m_s)) &&
+         same_bits(values(a.attitude.coeffs()), values(b.attitude.coeffs())) &&
+         same_bits(values(a.body_rate_rad_s), values(b.body_rate_rad_s)) &&
+         same_bits(a.rotor_speed_rad_s, b.rotor_speed_rad_s) &&
+         same_bits({&a.charge_used_C, 1}, {&b.charge_used_C, 1});
 }
 
 TEST(Determinism, SeededRunsAreBitwiseIdentical) {

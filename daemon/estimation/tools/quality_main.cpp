@@ -4,6 +4,7 @@
 // is this program's output with the defaults.
 #include <cstdio>
 #include <numbers>
+#include <sstream>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -18,6 +19,13 @@ using hoverlink::estimation::QualityOptions;
 using hoverlink::estimation::QualityResult;
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
+
+// A number as printf's %g writes it (the stream's default format), for the sweep's labels.
+std::string format_g(double value) {
+  std::ostringstream out;
+  out << value;
+  return out.str();
+}
 
 void row(const std::string& name, const QualityResult& r) {
   std::printf("| %-34s | %6.2f | %7.1f | %5.1f | %7.1f | %6.2f | %5.1f | %6.3f | %6.3f |\n",
@@ -67,9 +75,8 @@ int main(int argc, char** argv) {
         EstimatorConfig c = kf;
         c.kalman.position_jerk_psd = q;
         c.kalman.attitude_jerk_psd = qa;
-        char name[64];
-        std::snprintf(name, sizeof name, "kalman q=%g q_att=%g", q, qa);
-        row(name, hoverlink::estimation::measure_quality(c, options));
+        row("kalman q=" + format_g(q) + " q_att=" + format_g(qa),
+            hoverlink::estimation::measure_quality(c, options));
       }
     }
   }

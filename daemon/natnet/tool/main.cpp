@@ -31,10 +31,9 @@ using namespace hoverlink::natnet;
 using nlohmann::json;
 namespace asio = boost::asio;
 
+// One JSON line on stdout, flushed: a reader sees each event as it happens.
 void emit(const json& j) {
-  std::fputs(tool::line(j).c_str(), stdout);
-  std::fputc('\n', stdout);
-  std::fflush(stdout);
+  std::cout << tool::line(j) << '\n' << std::flush;
 }
 
 void emit_error(const std::string& kind, const std::string& message, json extra = json::object()) {
@@ -133,7 +132,7 @@ void run_until_signal_or(asio::io_context& io, double duration_s) {
 int serve(EmulatorConfig config, const std::vector<std::string>& bodies, double duration_s,
           std::string motion) {
   asio::io_context io;
-  Emulator emulator(io, config);
+  Emulator emulator(io, std::move(config));
   std::vector<BodyArg> parsed;
   for (const auto& b : bodies) {
     const auto colon = b.find(':');
@@ -225,7 +224,7 @@ int listen(ClientConfig config, std::uint64_t count, double duration_s) {
   asio::io_context io;
   const auto epoch = std::chrono::steady_clock::now();
   std::uint64_t seen = 0;
-  Client client(io, config, [&](const RigidBodySample& s) {
+  Client client(io, std::move(config), [&](const RigidBodySample& s) {
     emit({{"sample", tool::to_json(s, epoch)}});
     if (count != 0 && ++seen >= count) {
       io.stop();

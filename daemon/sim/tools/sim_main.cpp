@@ -26,6 +26,7 @@
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/steady_timer.hpp>
 
+#include "common/system.hpp"
 #include "hoverlink/protocol.hpp"
 #include "link/ground_link.hpp"
 #include "sim/batch.hpp"
@@ -46,8 +47,8 @@ std::string config_dir_or_default(const std::string& given) {
   if (!given.empty()) {
     return given;
   }
-  if (const char* env = std::getenv("HOVERLINK_CONFIG_DIR"); env != nullptr && *env != '\0') {
-    return env;
+  if (auto env = environment_variable("HOVERLINK_CONFIG_DIR")) {
+    return *env;
   }
   std::error_code ec;
   if (fs::exists("config/sim.json", ec)) {
@@ -289,7 +290,7 @@ int main(int argc, char** argv) {
     }
     return command_loopback(l);
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "hoverlink-sim: %s\n", e.what());
+    std::cerr << "hoverlink-sim: " << e.what() << "\n";
     return 2;
   }
 }

@@ -20,7 +20,9 @@ extern "C" {
 
 #define HL_PARAMS_PER_PAGE 8u
 #define HL_PARAM_PAGES 6u
-#define HL_PARAM_COUNT (HL_PARAMS_PER_PAGE * HL_PARAM_PAGES)
+/* HL_PARAMS_PER_PAGE * HL_PARAM_PAGES, written out so that C++ does not widen an unsigned product
+ * into std::size_t wherever it sizes an array (params.c checks that the two agree). */
+#define HL_PARAM_COUNT 48u
 
 /* X(NAME, index, min, max, unit, description). index = page * 8 + slot. */
 #define HL_PARAM_TABLE(X)                                                                      \

@@ -19,6 +19,8 @@
 
 #define HL_MOTOR_COUNT 4
 
+/* C declarations, also read by C++ translation units: keep C's typedef. */
+/* NOLINTBEGIN(modernize-use-using) */
 typedef enum { HL_MIXER_X = 0, HL_MIXER_PLUS = 1 } hl_mixer_layout;
 
 typedef struct {
@@ -54,5 +56,6 @@ static inline int hl_airframe_motor(hl_mixer_layout layout, float arm_length_m, 
   out->spin = kSpin[index];
   return 0;
 }
+/* NOLINTEND(modernize-use-using) */
 
 #endif /* HOVERLINK_SHIM_AIRFRAME_H */

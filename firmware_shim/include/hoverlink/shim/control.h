@@ -26,6 +26,8 @@ float hl_clampf(float x, float limit);
 void hl_imu_attitude_loop(const float params[HL_PARAM_COUNT], float phi, float theta, float phi_dot,
                           float theta_dot, float out[2]);
 
+/* C declarations, also read by C++ translation units: keep C's typedef. */
+/* NOLINTBEGIN(modernize-use-using) */
 /* The yaw subsystem's OIC (facts/control.md: xi = [psi - psi_r, psi', sigma],
  * sigma(k+1) = sigma(k) + T (psi - psi_r)), run onboard at PSI_PERIOD_S from the IMU:
  *   tau_psi(k) = -(K_ANGLE e(k) + K_RATE psi'(k) + K_INTEGRAL sigma(k)),
@@ -47,10 +49,11 @@ float hl_yaw_oic_step(hl_yaw_oic* y, const float params[HL_PARAM_COUNT], uint32_
 /* Body moment (N m, FLU) that realises the paper's normalised torques tau = (phi'', theta'',
  * psi'') at the current attitude and rates: the exact inverse of the rotational dynamics,
  *   omega' = W(phi, theta) tau + W'(eta, eta') eta',   M = J omega' + omega x (J omega),
- * with omega = W eta' (hl_paper_rates_to_body_rates in hoverlink/conventions.h) and J
- * diagonal. At rest and level this is M = (-Jxx tau_phi, -Jyy tau_theta, +Jzz tau_psi). */
-void hl_body_moment(const float inertia[3], float phi, float theta, const float paper_rates[3],
-                    const float body_rates[3], const float tau[3], float moment_nm[3]);
+ * with the body rates omega = W eta' from the paper's rates eta_dot (hl_paper_rates_to_body_rates
+ * in hoverlink/conventions.h) and J diagonal. At rest and level this is M = (-Jxx tau_phi, -Jyy
+ * tau_theta, +Jzz tau_psi). */
+void hl_body_moment(const float inertia[3], float phi, float theta, const float eta_dot[3],
+                    const float omega[3], const float tau[3], float moment_nm[3]);
 
 /* Vertical (world z) component of a body-frame vector, R_WB row 3 with
  * R_WB = Rz(psi) Rx(-phi) Ry(-theta): (cos(ph) sin(th), -sin(ph), cos(ph) cos(th)) . v.
@@ -59,6 +62,7 @@ float hl_world_vertical(float phi, float theta, const float v_body[3]);
 
 /* cos of the tilt (angle between body z and world z): cos(phi) cos(theta). */
 float hl_cos_tilt(float phi, float theta);
+/* NOLINTEND(modernize-use-using) */
 
 #ifdef __cplusplus
 }

@@ -20,6 +20,8 @@
 extern "C" {
 #endif
 
+/* C declarations, also read by C++ translation units: keep C's typedef. */
+/* NOLINTBEGIN(modernize-use-using) */
 /* One IMU sample (MicroStrain 3DM-GX3 on the lab vehicle), converted by the HAL into the
  * project's conventions (hoverlink/conventions.h). */
 typedef struct {
@@ -65,6 +67,7 @@ const uint8_t* hl_hal_link_key(void);
 
 /* Unique per boot (SPEC §4.3): a boot counter kept in flash, or a hardware random value. */
 uint32_t hl_hal_boot_id(void);
+/* NOLINTEND(modernize-use-using) */
 
 #ifdef __cplusplus
 }

@@ -27,6 +27,8 @@ extern "C" {
 #define HL_HOST_RX_CAPACITY 512u /* the Rabbit's serial receive buffer (bytes) */
 #define HL_HOST_TX_CAPACITY 255u /* the Rabbit's serial transmit buffer (bytes) */
 
+/* C declarations, also read by C++ translation units: keep C's typedef. */
+/* NOLINTBEGIN(modernize-use-using) */
 typedef struct {
   hl_shim shim;
   uint32_t now_ms;
@@ -86,6 +88,7 @@ void hl_host_pwm(const hl_host_vehicle* v, uint16_t out[HL_MOTOR_COUNT]);
 
 /* The shim inside (state, counters, telemetry: see shim.h). */
 const hl_shim* hl_host_shim(const hl_host_vehicle* v);
+/* NOLINTEND(modernize-use-using) */
 
 #ifdef __cplusplus
 }

@@ -25,6 +25,8 @@
 extern "C" {
 #endif
 
+/* C declarations, also read by C++ translation units: keep C's typedef. */
+/* NOLINTBEGIN(modernize-use-using) */
 typedef struct {
   float mix[HL_MOTOR_COUNT][4]; /* T_i = sum_j mix[i][j] w_j, w = (U, M_x, M_y, M_z) */
   float pwm_off_us, pwm_idle_us, pwm_max_us;
@@ -66,6 +68,7 @@ void hl_mixer_mix(const hl_mixer* m, float collective_n, const float moment_nm[3
 
 /* The pulses for a mix result (armed). */
 void hl_mixer_pulses(const hl_mixer* m, const hl_mix_result* r, uint16_t pulse_us[HL_MOTOR_COUNT]);
+/* NOLINTEND(modernize-use-using) */
 
 #ifdef __cplusplus
 }

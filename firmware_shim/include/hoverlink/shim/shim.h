@@ -117,6 +117,8 @@ extern "C" {
 #define HL_SHIM_MAX_BATTERY_V 60.0f
 #endif
 
+/* C declarations, also read by C++ translation units: keep C's typedef. */
+/* NOLINTBEGIN(modernize-use-using) */
 /* ---- the parameter set in force, with what is derived from it ----------------------------- */
 typedef struct {
   float p[HL_PARAM_COUNT]; /* values, slot order of hoverlink/params.h */
@@ -274,6 +276,7 @@ hl_shim_state hl_shim_state_of(const hl_shim* s);
 void hl_shim_telemetry(const hl_shim* s, hl_telemetry* out);
 /* Hover-thrust estimate (N): the collective that holds the vehicle level at 1 g. */
 float hl_shim_hover_thrust(const hl_shim* s);
+/* NOLINTEND(modernize-use-using) */
 
 #ifdef __cplusplus
 }
