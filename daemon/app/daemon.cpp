@@ -623,6 +623,7 @@ nlohmann::json Daemon::status() {
   s["link"]["uplink_use"] = uplink_use_;
   s["link"]["downlink_use"] = downlink_use_;
   s["link"]["telemetry_received"] = health.telemetry_received;
+  s["link"]["hellos_ignored"] = health.hellos_ignored;
   s["link"]["write_failures"] = write_failures_;
   s["serial"] = {{"device", config_.link.serial.device},
                  {"baud", config_.link.serial.baud},

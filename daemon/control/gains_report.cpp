@@ -108,7 +108,8 @@ json pid_axis_json(const PidAxisGains& g) {
 
 }  // namespace
 
-PoleInfo pole_info(std::complex<double> z, double T) {
+PoleInfo pole_info(std::complex<double> z, double period_s) {
+  const double T = period_s;
   PoleInfo p;
   p.modulus = std::abs(z);
   if (p.modulus == 0.0) {

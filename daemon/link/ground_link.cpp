@@ -91,7 +91,7 @@ GroundLinkConfig parse_ground_link_config(ConfigReader& reader, double baud) {
 }
 
 GroundLink::GroundLink(GroundLinkConfig config, std::function<std::uint32_t()> nonce_source)
-    : config_(std::move(config)),
+    : config_(config),
       nonce_source_(std::move(nonce_source)),
       endpoint_(protocol::Role::ground, config_.key),
       budget_(config_.baud) {
@@ -252,6 +252,7 @@ void GroundLink::handle(const protocol::Received& received, double now_s, const 
     return;
   }
   health_.last_downlink_s = now_s;
+  session_downlink_s_ = now_s;
   if (const auto* telemetry = std::get_if<protocol::Telemetry>(&message)) {
     handle_telemetry(*telemetry, now_s);
   } else if (const auto* ack = std::get_if<protocol::ParamsAck>(&message)) {
@@ -274,6 +275,17 @@ void GroundLink::handle_hello(const protocol::Hello& hello, double now_s, const 
       }
       return;
     case protocol::HelloAction::sync:
+      if (endpoint_.in_session() && session_downlink_s_ &&
+          now_s - *session_downlink_s_ <= config_.downlink_timeout_s) {
+        ++health_.hellos_ignored;
+        if (!hello_ignored_said_) {
+          hello_ignored_said_ = true;
+          event(
+              "a HELLO for another session while the vehicle's frames in ours still arrive: "
+              "ignored (a replayed HELLO, SPEC §4.3)");
+        }
+        return;
+      }
       if (endpoint_.in_session() && hello.session_g == 0) {
         event("the vehicle has no session (it rebooted): starting a new one");
       } else if (endpoint_.in_session()) {
@@ -299,6 +311,8 @@ void GroundLink::start_session(std::uint32_t challenge, double now_s, const Fram
   }
   ++health_.sessions;
   health_.session_g = nonce;
+  session_downlink_s_.reset();
+  hello_ignored_said_ = false;
   previous_telemetry_.reset();
   sent_commands_.fill({});
   restart_params_upload();

@@ -7,7 +7,10 @@
 // - COMMAND when the control step produces one: written at once, whatever else is queued.
 // - HEARTBEAT when no uplink frame went out for heartbeat_period_s.
 // - SYNC when a HELLO shows a session that is not ours; resent while the vehicle still offers
-//   the challenge we answered.
+//   the challenge we answered. Not while authentic downlink in our session still arrives (within
+//   downlink_timeout_s): the vehicle is demonstrably in our session, so such a HELLO is a
+//   replay (SPEC §4.3) and answering it would break a working link; it is counted, said once
+//   per session, and ignored.
 // - PARAMS pages not yet acknowledged, every params_retry_s, only while the line's backlog is
 //   short (so a COMMAND never waits behind them); a refusal is reported and not retried.
 #pragma once
@@ -88,6 +91,7 @@ struct LinkHealth {
   // downlink
   protocol::Counters ground_rx{};  // the ground receiver's counters
   std::uint64_t telemetry_received = 0, hellos_received = 0, acks_received = 0;
+  std::uint64_t hellos_ignored = 0;  // for another session while ours was alive (SPEC §4.3)
   VehicleCounters vehicle_rx;
   // Loss estimates from sequence gaps: lost / (accepted + lost).
   double uplink_loss = 0.0;
@@ -155,6 +159,9 @@ class GroundLink {
   bool kill_ = false;
   double last_uplink_s_ = -1e300;
   double last_sync_s_ = -1e300;
+  // When the last authentic downlink frame of the current session arrived (none yet: empty).
+  std::optional<double> session_downlink_s_;
+  bool hello_ignored_said_ = false;  // this session
   // Command send times by seq, for the round trip echoed in TELEMETRY.
   struct SentCommand {
     std::uint16_t seq = 0;

@@ -243,19 +243,19 @@ WriteResult SerialPort::write_frame(std::span<const std::uint8_t> frame) {
   return write_bytes(frame);
 }
 
-WriteResult SerialPort::write_bytes(std::span<const std::uint8_t> frame) {
+WriteResult SerialPort::write_bytes(std::span<const std::uint8_t> bytes) {
   if (!pending_.empty() || writing_) {
-    if (pending_.size() + frame.size() > kMaxPendingBytes) {
+    if (pending_.size() + bytes.size() > kMaxPendingBytes) {
       ++stats_.frames_refused;
       return WriteResult::queue_full;
     }
-    pending_.insert(pending_.end(), frame.begin(), frame.end());
+    pending_.insert(pending_.end(), bytes.begin(), bytes.end());
     ++stats_.frames_out;
     return WriteResult::queued;
   }
   // One write(2) for the whole frame. The descriptor is non-blocking (Asio opens it so):
   // a full kernel buffer answers EAGAIN, and the rest goes out asynchronously.
-  const ssize_t written = ::write(port_.native_handle(), frame.data(), frame.size());
+  const ssize_t written = ::write(port_.native_handle(), bytes.data(), bytes.size());
   if (written < 0 && errno != EAGAIN && errno != EWOULDBLOCK) {
     const int error = errno;
     ++stats_.frames_refused;
@@ -265,11 +265,11 @@ WriteResult SerialPort::write_bytes(std::span<const std::uint8_t> frame) {
   const auto done = static_cast<std::size_t>(std::max<ssize_t>(written, 0));
   stats_.bytes_out += done;
   ++stats_.frames_out;
-  if (done == frame.size()) {
+  if (done == bytes.size()) {
     return WriteResult::written;
   }
   ++stats_.short_writes;
-  pending_.insert(pending_.end(), frame.begin() + static_cast<std::ptrdiff_t>(done), frame.end());
+  pending_.insert(pending_.end(), bytes.begin() + static_cast<std::ptrdiff_t>(done), bytes.end());
   write_pending();
   return WriteResult::queued;
 }

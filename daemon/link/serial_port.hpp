@@ -86,7 +86,7 @@ class SerialPort {
   void start_read();
   void lose(const std::string& why);
   void write_pending();
-  WriteResult write_bytes(std::span<const std::uint8_t> bytes);
+  WriteResult write_bytes(std::span<const std::uint8_t> bytes);  // one frame, as it goes out
 
   SerialPortConfig config_;
   Handlers handlers_;

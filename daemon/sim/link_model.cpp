@@ -6,8 +6,10 @@
 
 namespace hoverlink::sim {
 namespace {
+// "No such event". clang-tidy 14 reads `has ? t : kInf` in an initialiser as a narrowing
+// conversion (infinity "out of range" of double); the two uses below say NOLINT for that.
 constexpr double kInf = std::numeric_limits<double>::infinity();
-}
+}  // namespace
 
 LinkDirection::LinkDirection(const LinkConfig& config, const LinkFaults& faults, std::uint64_t seed)
     : config_(config),
@@ -61,11 +63,13 @@ void LinkDirection::run_until(double t) {
   }
   for (;;) {
     const bool to_deliver = in_flight_ && !in_flight_->lost && !in_flight_->delivered;
+    // NOLINTBEGIN(bugprone-narrowing-conversions,cppcoreguidelines-narrowing-conversions)
     const double t_deliver = to_deliver ? in_flight_->deliver_s : kInf;
     const double t_done = in_flight_ ? in_flight_->done_s : kInf;
     const double t_start = rf_start_time();
     const double t_flush = flush_time();
     const double t_din = din_.empty() ? kInf : din_.front().t_s;
+    // NOLINTEND(bugprone-narrowing-conversions,cppcoreguidelines-narrowing-conversions)
     const double t_next = std::min({t_deliver, t_done, t_start, t_flush, t_din});
     if (t_next > t) {
       next_event_s_ = t_next;
@@ -199,10 +203,12 @@ void LinkDirection::advance_to(double t, std::vector<TimedByte>& out) {
 
 double LinkDirection::next_event_time() const {
   const bool to_deliver = in_flight_ && !in_flight_->lost && !in_flight_->delivered;
+  // NOLINTBEGIN(bugprone-narrowing-conversions,cppcoreguidelines-narrowing-conversions)
   return std::min({dout_.empty() ? kInf : dout_.front().t_s,
                    to_deliver ? in_flight_->deliver_s : kInf,
                    in_flight_ ? in_flight_->done_s : kInf, rf_start_time(), flush_time(),
                    din_.empty() ? kInf : din_.front().t_s});
+  // NOLINTEND(bugprone-narrowing-conversions,cppcoreguidelines-narrowing-conversions)
 }
 
 std::size_t LinkDirection::sending_backlog_bytes(double t) const {

@@ -72,6 +72,10 @@ class LinkedVehicle {
       tick();
     }
   }
+  // Bytes that reach the ground as if from the vehicle (e.g. an attacker's replay).
+  void inject_downlink(std::span<const std::uint8_t> bytes) {
+    ground_.on_bytes(bytes, now_s(), sink());
+  }
   void reboot(std::uint32_t boot_id) {
     hl_host_init(&vehicle_, kTestKey.data(), boot_id, now_ms_);
     hl_host_set_battery(&vehicle_, 11.1f);

@@ -1,5 +1,8 @@
 // The ground link against the real onboard shim (host HAL): handshake, parameter upload,
 // telemetry, round trip, reboot, refusal, kill.
+#include <cstdint>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "ground/onboard_params.hpp"
@@ -56,6 +59,8 @@ TEST(GroundLinkShim, HeartbeatsKeepTheSessionWithoutCommands) {
   EXPECT_TRUE(health.params.applied);
 }
 
+// A rebooted vehicle's HELLO is believed once its old session has been silent for
+// downlink_timeout_s (the rule that keeps a replayed HELLO from breaking a live session).
 TEST(GroundLinkShim, VehicleRebootStartsANewSessionAndReuploads) {
   LinkedVehicle rig(1);
   rig.ground().set_params(default_params());
@@ -68,6 +73,43 @@ TEST(GroundLinkShim, VehicleRebootStartsANewSessionAndReuploads) {
   EXPECT_TRUE(health.alive);
   EXPECT_TRUE(health.params.applied);
   EXPECT_EQ(rig.shim().cfg.generation, health.params.generation);
+}
+
+// HELLOs of the same vehicle (same key) from another boot: authentic, so a recording of them
+// is what an attacker on the radio channel could replay.
+std::vector<std::uint8_t> recorded_hellos(std::uint32_t boot_id) {
+  hl_host_vehicle other{};
+  hl_host_init(&other, testing::kTestKey.data(), boot_id, 0);
+  hl_imu_sample imu{};
+  imu.fz = HL_STANDARD_GRAVITY;
+  std::vector<std::uint8_t> bytes;
+  for (int ms = 0; ms < 600; ++ms) {
+    hl_host_step(&other, 1, &imu);
+    std::uint8_t buffer[512];
+    const std::size_t n = hl_host_serial_take(&other, buffer, sizeof buffer);
+    bytes.insert(bytes.end(), buffer, buffer + n);
+  }
+  return bytes;
+}
+
+TEST(GroundLinkShim, AReplayedHelloDoesNotBreakALiveSession) {
+  LinkedVehicle rig;
+  rig.ground().set_params(default_params());
+  rig.run_commanding_ms(2000, protocol::Command{});
+  ASSERT_TRUE(rig.ground().health(rig.now_s()).alive);
+  const std::uint32_t auth_failures = rig.shim().link.counters.auth_failures;
+  const auto hellos = recorded_hellos(7);
+  for (int burst = 0; burst < 5; ++burst) {  // replayed now and then, in flight
+    rig.inject_downlink(hellos);
+    rig.run_commanding_ms(400, protocol::Command{});
+  }
+  const auto& health = rig.ground().health(rig.now_s());
+  EXPECT_GE(health.hellos_ignored, 5U);
+  EXPECT_EQ(health.sessions, 1U) << "a replayed HELLO started a session";
+  EXPECT_TRUE(health.alive);
+  // The vehicle never heard a frame it could not authenticate: the ground kept sealing in the
+  // session the vehicle is in.
+  EXPECT_EQ(rig.shim().link.counters.auth_failures, auth_failures);
 }
 
 TEST(GroundLinkShim, RefusedParameterIsNamedAndNotRetried) {
