@@ -46,6 +46,7 @@
 
 #include <spdlog/spdlog.h>
 
+#include "../fuzz/invariant.hpp"
 #include "app/config.hpp"
 #include "common/vehicle_params.hpp"
 #include "control/design.hpp"
@@ -53,18 +54,13 @@
 
 namespace {
 
+using hoverlink::fuzz::require;
+
 namespace fs = std::filesystem;
 using hoverlink::ConfigError;
 using nlohmann::json;
 
 constexpr const char* kFileNames[] = {"main.json", "a.json", "b.json", "c.json"};
-
-void require(bool ok, const char* what) {
-  if (!ok) {
-    (void)std::fprintf(stderr, "fuzz_daemon_config: invariant broken: %s\n", what);
-    std::abort();
-  }
-}
 
 std::string read_text(const fs::path& path) {
   std::ifstream in(path);

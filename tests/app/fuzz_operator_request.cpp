@@ -23,22 +23,18 @@
 
 #include <spdlog/spdlog.h>
 
+#include "../fuzz/invariant.hpp"
 #include "app/operator_client.hpp"
 #include "app/operator_server.hpp"
 #include "app/sim_process.hpp"
 
 namespace {
 
+using hoverlink::fuzz::require;
+
 using hoverlink::app::OperatorServer;
 using hoverlink::app::OperatorServerStats;
 using nlohmann::json;
-
-void require(bool ok, const char* what) {
-  if (!ok) {
-    std::fprintf(stderr, "fuzz_operator_request: invariant broken: %s\n", what);
-    std::abort();
-  }
-}
 
 // Like the daemon's handle_operator: reads "cmd" and the goto fields, refuses what it does not
 // know, naming it. Plus two handlers that break the rules, which the server must absorb.

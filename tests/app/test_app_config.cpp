@@ -27,7 +27,7 @@ const std::string kConfigDir = std::string(HOVERLINK_SOURCE_DIR) + "/config";
 
 // A config that includes a shipped one and points the key file at a fresh key.
 std::string with_key(const TempDir& dir, const std::string& shipped,
-                     nlohmann::json extra = nlohmann::json::object()) {
+                     const nlohmann::json& extra = nlohmann::json::object()) {
   testing::write_key_file(dir.file("link.key"), testing::kShellTestKey);
   nlohmann::json doc = {{"include", {kConfigDir + "/" + shipped}},
                         {"link", {{"key_file", dir.file("link.key")}}}};

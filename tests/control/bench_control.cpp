@@ -51,7 +51,7 @@ void BM_Dare(benchmark::State& state, Subsystem s) {
   const Eigen::MatrixXd R = Eigen::MatrixXd::Constant(1, 1, w.r);
   DareOptions options;
   options.state_names = model.states;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     benchmark::DoNotOptimize(solve_dare(model.A, model.B, Q, R, options));
   }
   state.counters["states"] = static_cast<double>(model.size());
@@ -64,7 +64,7 @@ BENCHMARK_CAPTURE(BM_Dare, psi, Subsystem::psi)->Unit(benchmark::kMicrosecond);
 // Everything the daemon designs at start (and `hoverlinkd gains` prints).
 void BM_DesignControllers(benchmark::State& state) {
   const auto& cfg = shipped();
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     benchmark::DoNotOptimize(design_controllers(cfg.control, cfg.vehicle.gravity_m_s2));
   }
 }
@@ -89,7 +89,7 @@ void BM_ControllerStep(benchmark::State& state) {
   VehicleState vehicle;
   double t = 0.0;
   std::size_t k = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     const double phase = 0.37 * static_cast<double>(k++ % 1000);
     vehicle.position = Eigen::Vector3d(0.01 * std::sin(phase), 0.01 * std::cos(phase),
                                        0.3 + 0.005 * std::sin(2 * phase));

@@ -44,7 +44,8 @@ TEST(ShimControl, WrapPi) {
   EXPECT_NEAR(hl_wrap_pi(3.5f), 3.5f - 6.2831853f, 1e-5f);
   EXPECT_NEAR(hl_wrap_pi(-3.5f), -3.5f + 6.2831853f, 1e-5f);
   EXPECT_NEAR(hl_wrap_pi(6.2f + 6.2831853f), 6.2f - 6.2831853f, 1e-4f);
-  for (float a = -20.0f; a < 20.0f; a += 0.37f) {
+  for (int k = 0; - 20.0f + 0.37f * static_cast<float>(k) < 20.0f; ++k) {
+    const float a = -20.0f + 0.37f * static_cast<float>(k);
     const float w = hl_wrap_pi(a);
     EXPECT_LE(std::fabs(w), 3.1416f);
     EXPECT_NEAR(std::remainder(a - w, 6.2831853f), 0.0f, 1e-4f);

@@ -14,7 +14,7 @@ namespace {
 int replay_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) {
-    std::fprintf(stderr, "replay: cannot open %s\n", path.c_str());
+    (void)std::fprintf(stderr, "replay: cannot open %s\n", path.c_str());
     return 1;
   }
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   }
   std::printf("replayed %d inputs\n", files);
   if (files == 0) {
-    std::fprintf(stderr, "replay: no inputs found: a seed corpus must not be empty\n");
+    (void)std::fprintf(stderr, "replay: no inputs found: a seed corpus must not be empty\n");
     return 1;
   }
   return failures == 0 ? 0 : 1;

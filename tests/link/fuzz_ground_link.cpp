@@ -31,10 +31,13 @@
 #include <string>
 #include <vector>
 
+#include "../fuzz/invariant.hpp"
 #include "hoverlink/protocol.hpp"
 #include "link/ground_link.hpp"
 
 namespace {
+
+using hoverlink::fuzz::require;
 
 using namespace hoverlink;
 using Bytes = std::vector<std::uint8_t>;
@@ -43,13 +46,6 @@ const protocol::Key kKey = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15
 constexpr std::uint32_t kBootId = 42;
 constexpr std::uint32_t kFirstNonce = 0x5EED0001u;
 constexpr int kMaxActions = 3000;
-
-void require(bool ok, const char* what) {
-  if (!ok) {
-    std::fprintf(stderr, "fuzz_ground_link: invariant broken: %s\n", what);
-    std::abort();
-  }
-}
 
 struct Reader {
   const std::uint8_t* p;

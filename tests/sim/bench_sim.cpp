@@ -17,7 +17,7 @@ void BM_PlantStep(benchmark::State& state) {
   const double pwm = hover_pwm_us(v);
   plant.set_state(testing::airborne(v, 1.0, pwm));
   std::uint64_t k = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     const double d = 5.0 * std::sin(0.001 * static_cast<double>(k++));
     plant.set_pwm({pwm + d, pwm - d, pwm + d, pwm - d});
     plant.step();
@@ -37,7 +37,7 @@ void BM_WorldStepWithTurbulence(benchmark::State& state) {
   const double pwm = hover_pwm_us(v);
   world.plant().set_state(testing::airborne(v, 1.0, pwm));
   world.set_pwm(testing::all(pwm));
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     world.step();
     benchmark::DoNotOptimize(world.state());
   }
@@ -51,7 +51,7 @@ void BM_PaperScenario200s(benchmark::State& state) {
   const VehicleParams v = testing::default_vehicle();
   const SimConfig c = load_sim_config(std::string(HOVERLINK_SOURCE_DIR) + "/config/sim.json");
   double simulated = 0;
-  for (auto _ : state) {
+  for (auto _ : state) {  // NOLINT(clang-analyzer-deadcode.DeadStores): the benchmark idiom
     const auto r = testing::run_paper_scenario(v, c, 200.0);
     benchmark::DoNotOptimize(r.final_state);
     simulated += 200.0;

@@ -4,6 +4,7 @@
 // controller at 200 Hz. Shared by the scenario test and the benchmark.
 #pragma once
 
+#include <cmath>
 #include <vector>
 
 #include "sim/link_model.hpp"
@@ -26,7 +27,8 @@ struct ScenarioResult {
   double rest_height = 0;
 };
 
-inline ScenarioResult run_paper_scenario(const VehicleParams& v, SimConfig c, double duration) {
+inline ScenarioResult run_paper_scenario(const VehicleParams& v, const SimConfig& c,
+                                         double duration) {
   World world(v, c);
   ImuModel imu(c.imu, c.seed);
   MocapModel mocap(c.mocap, v, c.seed);
@@ -38,7 +40,7 @@ inline ScenarioResult run_paper_scenario(const VehicleParams& v, SimConfig c, do
   std::vector<std::uint8_t> command(40, 0x55), telemetry(30, 0xAA);
   const double dt = world.step_s();
   int n_theta = 0, n_z = 0;
-  const auto steps = static_cast<std::uint64_t>(duration / dt + 0.5);
+  const auto steps = static_cast<std::uint64_t>(std::llround(duration / dt));
   imu.capture(world.state(), world.outputs());  // the sample at t = 0
   ++r.imu_samples;
   for (std::uint64_t k = 0; k < steps; ++k) {

@@ -1,6 +1,10 @@
 // Shared helpers for the simulator tests.
 #pragma once
 
+#include <algorithm>
+#include <bit>
+#include <cstdint>
+#include <span>
 #include <string>
 
 #include "common/vehicle_params.hpp"
@@ -8,6 +12,28 @@
 #include "sim/plant.hpp"
 
 namespace hoverlink::sim::testing {
+
+// Bitwise, not ==: determinism means the same bits (== would equate -0 and 0 and fail on NaN).
+inline bool same_bits(std::span<const double> x, std::span<const double> y) {
+  return std::ranges::equal(x, y, [](double p, double q) {
+    return std::bit_cast<std::uint64_t>(p) == std::bit_cast<std::uint64_t>(q);
+  });
+}
+
+template <typename Vector>
+std::span<const double> values(const Vector& v) {
+  return {v.data(), static_cast<std::size_t>(v.size())};
+}
+
+// The whole plant state, bit for bit.
+inline bool bitwise_equal(const PlantState& a, const PlantState& b) {
+  return same_bits(values(a.position_m), values(b.position_m)) &&
+         same_bits(values(a.velocity_m_s), values(b.velocity_m_s)) &&
+         same_bits(values(a.attitude.coeffs()), values(b.attitude.coeffs())) &&
+         same_bits(values(a.body_rate_rad_s), values(b.body_rate_rad_s)) &&
+         same_bits(a.rotor_speed_rad_s, b.rotor_speed_rad_s) &&
+         same_bits({&a.charge_used_C, 1}, {&b.charge_used_C, 1});
+}
 
 inline VehicleParams default_vehicle() {
   return load_vehicle_params(std::string(HOVERLINK_SOURCE_DIR) + "/config/vehicle.json");

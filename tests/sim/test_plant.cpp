@@ -1,12 +1,8 @@
 // Plant physics: free fall, hover, conservation laws, rotation and torque conventions, rotor
 // lag, wind, ground contact, determinism, battery.
-#include <algorithm>
-#include <bit>
 #include <cmath>
-#include <cstdint>
 #include <cstdio>
 #include <numbers>
-#include <span>
 
 #include <gtest/gtest.h>
 
@@ -22,6 +18,7 @@ namespace {
 using estimation::PaperAngles;
 using testing::airborne;
 using testing::all;
+using testing::bitwise_equal;
 using testing::calm_config;
 using testing::default_vehicle;
 using testing::dragless;
@@ -432,27 +429,6 @@ PlantState run_seeded(std::uint64_t seed, int steps) {
     world.step(wobble(v, k));
   }
   return world.state();
-}
-
-// Bitwise, not ==: determinism means the same bits (== would equate -0 and 0 and fail on NaN).
-bool same_bits(std::span<const double> x, std::span<const double> y) {
-  return std::ranges::equal(x, y, [](double p, double q) {
-    return std::bit_cast<std::uint64_t>(p) == std::bit_cast<std::uint64_t>(q);
-  });
-}
-
-template <typename Vector>
-std::span<const double> values(const Vector& v) {
-  return {v.data(), static_cast<std::size_t>(v.size())};
-}
-
-bool bitwise_equal(const PlantState& a, const PlantState& b) {
-  return same_bits(values(a.position_m), values(b.position_m)) &&
-         same_bits(values(a.velocity_m_s), values(b.velocity_m_s)) &&
-         same_bits(values(a.attitude.coeffs()), values(b.attitude.coeffs())) &&
-         same_bits(values(a.body_rate_rad_s), values(b.body_rate_rad_s)) &&
-         same_bits(a.rotor_speed_rad_s, b.rotor_speed_rad_s) &&
-         same_bits({&a.charge_used_C, 1}, {&b.charge_used_C, 1});
 }
 
 TEST(Determinism, SeededRunsAreBitwiseIdentical) {

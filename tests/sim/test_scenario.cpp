@@ -1,7 +1,6 @@
 // The whole simulated loop on the paper's crosswind scenario (stand-in controller): plausible
 // physics end to end, and a seeded batch run is bitwise reproducible.
 #include <cmath>
-#include <cstring>
 #include <numbers>
 
 #include <gtest/gtest.h>
@@ -33,12 +32,7 @@ TEST(Scenario, PaperCrosswindHoverIsPlausibleAndReproducible) {
   const auto b = testing::run_paper_scenario(v, c, 200.0);
   const auto& s = a.final_state;
   const auto& t = b.final_state;
-  EXPECT_EQ(std::memcmp(s.position_m.data(), t.position_m.data(), 3 * sizeof(double)), 0);
-  EXPECT_EQ(std::memcmp(s.attitude.coeffs().data(), t.attitude.coeffs().data(), 4 * sizeof(double)),
-            0);
-  EXPECT_EQ(std::memcmp(s.rotor_speed_rad_s.data(), t.rotor_speed_rad_s.data(),
-                        sizeof(s.rotor_speed_rad_s)),
-            0);
+  EXPECT_TRUE(testing::bitwise_equal(s, t));
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <iterator>
 #include <sstream>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "batch_util.hpp"
@@ -259,9 +260,10 @@ TEST(BatchClosedLoop, KalmanFilterVersusFiniteDifference) {
       std::printf(
           "  %-16s %-18s rms (%6.1f, %6.1f, %6.1f)  max (%6.1f, %6.1f, %6.1f)  sum u^2 T %.1f  "
           "sum (u-mg)^2 T %.3f  sum tau^2 T %.0f  shaft %.0f J\n",
-          (scenario + "/" + win).c_str(), r->summary["estimator_filter"].get<std::string>().c_str(),
-          1e3 * rms_of(w, 0), 1e3 * rms_of(w, 1), 1e3 * rms_of(w, 2), 1e3 * max_of(w, 0),
-          1e3 * max_of(w, 1), 1e3 * max_of(w, 2), e["sum_u2_T_N2s"].get<double>(),
+          fmt::format("{}/{}", scenario, win).c_str(),
+          r->summary["estimator_filter"].get<std::string>().c_str(), 1e3 * rms_of(w, 0),
+          1e3 * rms_of(w, 1), 1e3 * rms_of(w, 2), 1e3 * max_of(w, 0), 1e3 * max_of(w, 1),
+          1e3 * max_of(w, 2), e["sum_u2_T_N2s"].get<double>(),
           e["sum_u_minus_mg_2_T_N2s"].get<double>(), e["sum_tau2_T_rad2_s3"].get<double>(),
           r->summary["energy"]["rotor_shaft_energy_J"].get<double>());
       EXPECT_TRUE(r->summary["outcome"]["on_ground"].get<bool>());  // both fly and land
