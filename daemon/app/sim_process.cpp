@@ -121,6 +121,7 @@ SimReady SimProcess::start(std::chrono::milliseconds timeout) {
   std::vector<std::string> argv_strings{program_};
   argv_strings.insert(argv_strings.end(), args_.begin(), args_.end());
   std::vector<char*> argv;
+  argv.reserve(argv_strings.size() + 1);
   for (auto& a : argv_strings) {
     argv.push_back(a.data());
   }

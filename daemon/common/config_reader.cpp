@@ -43,8 +43,16 @@ ConfigReader::ConfigReader(const nlohmann::json& object, std::string path)
 
 nlohmann::json ConfigReader::load_file(const std::string& file_path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(file_path, ec)) {
+  const auto status = std::filesystem::status(file_path, ec);  // through symbolic links
+  if (std::filesystem::is_directory(status)) {
     throw ConfigError("", "'" + file_path + "' is a directory, not a config file");
+  }
+  // A FIFO or a device would block start-up in the read, or never end; a missing file is said
+  // below, when it cannot be opened.
+  if (std::filesystem::exists(status) && !std::filesystem::is_regular_file(status)) {
+    throw ConfigError("", "'" + file_path +
+                              "' is not a regular file (a FIFO, socket or device): give a config "
+                              "file");
   }
   std::ifstream in(file_path);
   if (!in) {
@@ -147,7 +155,13 @@ std::string ConfigReader::string(std::string_view key) {
   if (!value.is_string()) {
     throw error_at(key, "expected a string, found " + describe(value));
   }
-  return value.get<std::string>();
+  std::string text = value.get<std::string>();
+  // The strings become paths, device and interface names: a NUL (\u0000 in JSON) would cut
+  // them short at the system call, so that another file than the one written is opened.
+  if (text.find('\0') != std::string::npos) {
+    throw error_at(key, "contains a NUL character (\\u0000), which no path or name may hold");
+  }
+  return text;
 }
 
 std::string ConfigReader::choice(std::string_view key, const std::vector<std::string>& allowed) {

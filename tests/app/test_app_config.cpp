@@ -112,6 +112,15 @@ TEST(DaemonConfig, UnreadableAndOutOfRangeFilesAreConfigErrors) {
     EXPECT_NE(std::string(e.what()).find("is a directory"), std::string::npos) << e.what();
   }
   EXPECT_THROW((void)load_config_document(dir.file("sub")), ConfigError);
+  // A FIFO as an include would block start-up in the read: refused before it is opened.
+  ASSERT_EQ(::mkfifo(dir.file("fifo.json").c_str(), 0600), 0);
+  write_json(dir.file("fifo-include.json"), {{"include", {"fifo.json"}}});
+  try {
+    (void)load_config_document(dir.file("fifo-include.json"));
+    FAIL() << "a FIFO was included";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
   {
     std::ofstream out(dir.file("huge.json"));
     out << R"({"safety": {"mocap_timeout_s": 1e400}})";

@@ -15,6 +15,7 @@
 #include <termios.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -343,8 +344,25 @@ class PtyRelay {
   std::atomic<std::uint64_t> reopens{0};
 
  private:
-  void run() {
+  // Copies what `from` has to `to`, all of it: a pty takes a short write when its buffer is full.
+  void forward(int from, int to) {
     std::uint8_t buffer[1024];
+    const ssize_t n = ::read(from, buffer, sizeof buffer);
+    for (ssize_t done = 0; done < n && !stop_;) {
+      const ssize_t w = ::write(to, buffer + done, static_cast<std::size_t>(n - done));
+      if (w < 0 && errno != EAGAIN && errno != EINTR) {
+        return;  // the far end went away (a reopen): what it had not read is lost with it
+      }
+      if (w < 0) {
+        pollfd out{to, POLLOUT, 0};
+        (void)::poll(&out, 1, 5);
+        continue;
+      }
+      done += w;
+    }
+  }
+
+  void run() {
     while (!stop_) {
       if (reopen_requested_) {
         daemon_side_.reset();  // the daemon's reads fail now
@@ -355,14 +373,10 @@ class PtyRelay {
       pollfd fds[2] = {{sim_fd_, POLLIN, 0}, {daemon_side_->master(), POLLIN, 0}};
       if (::poll(fds, 2, 5) <= 0) continue;
       if (fds[0].revents & POLLIN) {
-        const ssize_t n = ::read(sim_fd_, buffer, sizeof buffer);
-        if (n > 0) [[maybe_unused]]
-          auto w = ::write(daemon_side_->master(), buffer, static_cast<std::size_t>(n));
+        forward(sim_fd_, daemon_side_->master());
       }
       if (fds[1].revents & POLLIN) {
-        const ssize_t n = ::read(daemon_side_->master(), buffer, sizeof buffer);
-        if (n > 0) [[maybe_unused]]
-          auto w = ::write(sim_fd_, buffer, static_cast<std::size_t>(n));
+        forward(daemon_side_->master(), sim_fd_);
       }
     }
   }

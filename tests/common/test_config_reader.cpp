@@ -51,6 +51,19 @@ TEST(ConfigReader, WrongTypeAndMissingKeyAreErrors) {
             "config error at /vehicle/armed: required key is missing");
 }
 
+TEST(ConfigReader, ANulInAStringIsAnError) {
+  // "/dev/tty\u0000USB0" would open /dev/tty.
+  const nlohmann::json doc = {{"device", std::string("/dev/tty\0USB0", 13)}};
+  ConfigReader r(doc, "/serial");
+  try {
+    (void)r.string("device");
+    FAIL() << "a NUL was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.path(), "/serial/device");
+    EXPECT_NE(std::string(e.what()).find("NUL"), std::string::npos) << e.what();
+  }
+}
+
 TEST(ConfigReader, UnknownKeyIsAnError) {
   const json doc = json::parse(R"({"mass_kg": 0.5, "mas_kg": 0.6})");
   ConfigReader reader(doc, "/vehicle");

@@ -19,8 +19,9 @@ constexpr std::uint8_t KILL = HL_CMD_FLAG_KILL;
 
 std::vector<std::uint32_t> times_of(const Rig& rig, std::uint8_t type) {
   std::vector<std::uint32_t> t;
-  for (const auto& f : rig.down)
+  for (const auto& f : rig.down) {
     if (f.type == type) t.push_back(f.t_ms);
+  }
   return t;
 }
 
@@ -312,8 +313,9 @@ TEST(ShimLink, OutputNeverExceedsWhatTheLineCarriesAndDropsAreCounted) {
   for (const auto& f : rig.down) tx.emplace_back(f.t_ms, f.wire_len);
   for (std::size_t i = 0; i < tx.size(); ++i) {
     std::size_t sum = 0;
-    for (std::size_t j = i; j < tx.size() && tx[j].first - tx[i].first < 1000u; ++j)
+    for (std::size_t j = i; j < tx.size() && tx[j].first - tx[i].first < 1000u; ++j) {
       sum += tx[j].second;
+    }
     ASSERT_LE(sum, HL_SHIM_LINE_BYTES_PER_S + HL_SHIM_TX_BURST_BYTES);
   }
 }

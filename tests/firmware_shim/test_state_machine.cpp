@@ -39,8 +39,9 @@ void fly(Rig& rig, float thrust = 4.9f) {
 }
 
 bool all_pwm(const Rig& rig, std::uint16_t v) {
-  for (auto p : rig.pwm())
+  for (auto p : rig.pwm()) {
     if (p != v) return false;
+  }
   return true;
 }
 
