@@ -1,7 +1,8 @@
 // Thread-safe stand-ins for the C library calls that share process-wide state: the text of an
 // errno value, a signal's name, an environment variable, a pseudo-terminal's name. The daemon
-// reports errors from its I/O thread and from its callers' threads, and std::strerror,
-// ::strsignal and ::ptsname return a buffer shared between all of them (clang-tidy's
+// itself runs one event loop, but the benchmark rig and the tests run its code in-process beside
+// threads of their own (a fake lab, a Motive emulator, a pty relay), and std::strerror,
+// ::strsignal and ::ptsname return a buffer shared by every thread (clang-tidy's
 // concurrency-mt-unsafe).
 #pragma once
 
