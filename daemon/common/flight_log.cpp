@@ -114,21 +114,22 @@ void FlightLog::close() {
     return;
   }
   // The file is released whatever fails; the first failure is the one reported.
-  const bool flushed = std::fflush(file_) == 0;
-  const int flush_errno = errno;
+  const char* failed = nullptr;
+  int failure_errno = 0;
+  auto step = [&](bool ok, const char* what) {
+    if (!ok && failed == nullptr) {
+      failed = what;
+      failure_errno = errno;
+    }
+  };
+  step(std::fflush(file_) == 0, "flush at close");
   // fsync: the rows are on the disk when close returns, not only in the page cache. A device
   // that cannot sync (EINVAL: a pipe, /dev/null) has nothing to lose.
-  const bool synced = ::fsync(::fileno(file_)) == 0 || errno == EINVAL;
-  const int sync_errno = errno;
-  const bool closed = std::fclose(file_) == 0;
-  const int close_errno = errno;
+  step(::fsync(::fileno(file_)) == 0 || errno == EINVAL, "fsync");
+  step(std::fclose(file_) == 0, "close");
   file_ = nullptr;
-  errno = flush_errno;
-  check_write(flushed, "flush at close");
-  errno = sync_errno;
-  check_write(synced, "fsync");
-  errno = close_errno;
-  check_write(closed, "close");
+  errno = failure_errno;
+  check_write(failed == nullptr, failed);
   sidecar_["rows"] = rows_;
   write_sidecar();
 }

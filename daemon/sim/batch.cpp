@@ -18,9 +18,9 @@
 namespace hoverlink::sim {
 namespace {
 
-// "No event": later than any event time. The largest finite double rather than infinity, which
-// clang-tidy 14's narrowing check misreads as out of double's range wherever it is assigned.
-constexpr double kNever = std::numeric_limits<double>::max();
+// "No such event". clang-tidy 14 reads `has ? t : kInf` in an initialiser as a narrowing
+// conversion (infinity "out of range" of double), as in link_model.cpp; the uses say NOLINT.
+constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kRadToDeg = 180.0 / std::numbers::pi;
 
 protocol::Key sim_key(std::uint64_t seed) {
@@ -204,11 +204,13 @@ void BatchRunner::step() {
   std::size_t fi = 0;
   std::size_t bi = 0;
   for (;;) {
-    const double tf = fi < frames.size() ? frames[fi].delivery_s : kNever;
-    const double tb = bi < bytes.size() ? bytes[bi].t_s : kNever;
-    const double tt = next_timer_s_ <= t1 + 1e-12 ? next_timer_s_ : kNever;
+    // NOLINTBEGIN(bugprone-narrowing-conversions,cppcoreguidelines-narrowing-conversions)
+    const double tf = fi < frames.size() ? frames[fi].delivery_s : kInf;
+    const double tb = bi < bytes.size() ? bytes[bi].t_s : kInf;
+    const double tt = next_timer_s_ <= t1 + 1e-12 ? next_timer_s_ : kInf;
+    // NOLINTEND(bugprone-narrowing-conversions,cppcoreguidelines-narrowing-conversions)
     const double tmin = std::min({tf, tb, tt});
-    if (tmin == kNever) {
+    if (tmin == kInf) {
       break;
     }
     if (tb == tmin) {

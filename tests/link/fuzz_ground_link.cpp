@@ -370,6 +370,7 @@ class Harness {
     const auto& ep = ground_.endpoint().counters();
     require(std::memcmp(&rx, &ep, sizeof rx) == 0, "health().ground_rx is the endpoint's");
     require(protocol::blocks_judged(rx) == blocks_.verdicts, "every block is judged once");
+    require(h.hellos_ignored <= h.hellos_received, "only a received HELLO is ignored");
 
     grows(rx.frames_accepted, prev_.ground_rx.frames_accepted, "frames_accepted grows");
     grows(rx.framing_errors, prev_.ground_rx.framing_errors, "framing_errors grows");
@@ -392,6 +393,7 @@ class Harness {
     grows(h.saturated_commands, prev_.saturated_commands, "saturated_commands grows");
     grows(h.telemetry_received, prev_.telemetry_received, "telemetry_received grows");
     grows(h.hellos_received, prev_.hellos_received, "hellos_received grows");
+    grows(h.hellos_ignored, prev_.hellos_ignored, "hellos_ignored grows");
     grows(h.acks_received, prev_.acks_received, "acks_received grows");
     grows(h.vehicle_rx.accepted, prev_.vehicle_rx.accepted, "vehicle accepted grows");
     grows(h.vehicle_rx.crc_failures, prev_.vehicle_rx.crc_failures, "vehicle crc grows");
